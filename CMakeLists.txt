@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.22)
+project(lz VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(LZ_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LZ_BUILD_PERF "Build the Google Benchmark suites in perf/" ON)
+
+find_package(TBB CONFIG REQUIRED)
+find_package(Eigen3 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+find_package(yaml-cpp CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d video ximgproc imgcodecs videoio)
+find_package(Threads REQUIRED)
+
+include(cmake/lz_module.cmake)
+
+# Modules, lowest layer first. Each is include/lz/<m> + src/<m>; dependencies point downward only.
+lz_module(core    DEPS Eigen3::Eigen fmt::fmt opencv_core)
+lz_module(terrain DEPS lz_core opencv_imgproc)
+lz_module(sim     DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d TBB::tbb)
+lz_module(io      DEPS lz_core opencv_imgcodecs yaml-cpp)
+lz_module(imu     DEPS lz_core)
+lz_module(stereo  DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d opencv_ximgproc)
+lz_module(fusion  DEPS lz_core lz_terrain)
+lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb)
+lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_fusion
+                        TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
+
+add_subdirectory(src/apps)
+
+if(LZ_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(LZ_BUILD_PERF)
+  find_package(benchmark CONFIG REQUIRED)
+  add_subdirectory(perf)
+endif()

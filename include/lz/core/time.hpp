@@ -1,0 +1,21 @@
+#pragma once
+// Time helpers. All lz timestamps are int64 nanoseconds.
+//  - t_ns on graph payloads: std::chrono::steady_clock at capture (host clock).
+//  - t_sensor_ns: the sensor's own clock (simulator time, EuRoC stamps); used for IMU lookup.
+#include <chrono>
+#include <cstdint>
+
+namespace lz {
+
+/// steady_clock now, in nanoseconds.
+inline int64_t steadyNowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+constexpr int64_t msToNs(double ms) { return static_cast<int64_t>(ms * 1e6); }
+constexpr double nsToMs(int64_t ns) { return static_cast<double>(ns) * 1e-6; }
+constexpr double nsToS(int64_t ns) { return static_cast<double>(ns) * 1e-9; }
+
+}  // namespace lz

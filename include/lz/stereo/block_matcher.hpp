@@ -1,0 +1,22 @@
+#pragma once
+// cv::StereoBM behind the StereoMatcher interface. Valid = BM's own acceptance (texture,
+// uniqueness, speckle) and disparity >= min_disparity.
+#include <opencv2/calib3d.hpp>
+
+#include "lz/stereo/matcher.hpp"
+
+namespace lz::stereo {
+
+class BlockMatcher : public StereoMatcher {
+ public:
+  explicit BlockMatcher(const MatcherConfig& cfg);
+  Disparity compute(const cv::Mat& left, const cv::Mat& right) override;
+  std::string name() const override { return "bm"; }
+
+ private:
+  MatcherConfig cfg_;
+  cv::Ptr<cv::StereoBM> bm_;
+  cv::Mat raw_;  // CV_16S scratch
+};
+
+}  // namespace lz::stereo

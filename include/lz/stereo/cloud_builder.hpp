@@ -1,0 +1,29 @@
+#pragma once
+// Disparity -> gravity-aligned point cloud in the level frame. Only valid pixels become points.
+// Single-threaded; const after construction.
+#include <Eigen/Core>
+
+#include "lz/stereo/matcher.hpp"
+#include "lz/stereo/rectifier.hpp"
+#include "lz/terrain/point_cloud.hpp"
+
+namespace lz::stereo {
+
+struct CloudConfig {
+  int pixel_stride = 2;          ///< use every n-th pixel in x and y
+  double roi_half_m = 1.5;       ///< keep points with |x|,|y| <= this in the level frame
+  double max_range_m = 20.0;     ///< drop points farther than this
+};
+
+class CloudBuilder {
+ public:
+  CloudBuilder(const RectifiedGeometry& geom, const CloudConfig& cfg);
+  /// R_level_rect: rectified-left camera -> level frame rotation.
+  terrain::PointCloud build(const Disparity& disp, const Eigen::Matrix3d& R_level_rect) const;
+
+ private:
+  RectifiedGeometry geom_;
+  CloudConfig cfg_;
+};
+
+}  // namespace lz::stereo

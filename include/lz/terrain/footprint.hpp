@@ -1,0 +1,34 @@
+#pragma once
+// The land/abort verdict of the stereo cue: the cells whose centres lie within the footprint
+// (size_m square under the drone) decide. Any unsafe cell => Unsafe; otherwise any cell with too few
+// points or too low coverage => Unknown; otherwise Safe.
+#include <string>
+#include <vector>
+
+#include "lz/terrain/terrain_grid.hpp"
+
+namespace lz::terrain {
+
+struct FootprintConfig {
+  double size_m = 1.0;             ///< side of the square under the drone
+  double max_slope_deg = 10.0;     ///< a cell steeper than this is unsafe
+  double max_roughness_m = 0.05;   ///< a cell rougher than this is unsafe
+  int min_points_per_cell = 50;    ///< fewer => the cell is unknown
+  double min_coverage = 0.3;       ///< valid/expected points below this => unknown
+};
+
+enum class CellSafety { Safe, Unsafe, Unknown };
+
+struct StereoVerdict {
+  CellSafety safety = CellSafety::Unknown;
+  double worst_slope_deg = 0;      ///< over footprint cells with a fit
+  double worst_roughness_m = 0;
+  double min_coverage = 0;         ///< lowest valid/expected ratio over footprint cells
+  std::string reason;              ///< e.g. "slope 21.3 deg > 10", "coverage 0.05 < 0.3"
+  std::vector<CellSafety> cells;   ///< per grid cell (same order as GridResult::cells)
+  std::vector<bool> in_footprint;  ///< per grid cell
+};
+
+StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg);
+
+}  // namespace lz::terrain

@@ -1,0 +1,16 @@
+#pragma once
+// A gravity-aligned point cloud in the level frame (metres, origin at the camera, z up).
+#include <Eigen/Core>
+#include <vector>
+
+namespace lz::terrain {
+
+struct PointCloud {
+  std::vector<Eigen::Vector3f> points_level;  ///< only from valid disparities
+  /// Points per square metre that a fully valid map would give at height z below the camera:
+  /// density(z) = expected_density_k / z^2 (pixels per m^2 at 1 m, divided by the stride^2).
+  double expected_density_k = 0;
+  double median_depth_m = 0;                  ///< median camera-to-point range along the optical axis
+};
+
+}  // namespace lz::terrain

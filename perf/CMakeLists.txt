@@ -1,0 +1,7 @@
+file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${bench_srcs})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(lz_${name} ${src})
+  target_link_libraries(lz_${name} PRIVATE lz_pipeline benchmark::benchmark)
+  lz_warnings(lz_${name})
+endforeach()

@@ -1,0 +1,8 @@
+foreach(app lz-pipeline lz-sim)
+  string(REPLACE "-" "_" stem ${app})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stem}_main.cpp)
+    add_executable(${app} ${stem}_main.cpp)
+    target_link_libraries(${app} PRIVATE lz_pipeline CLI11::CLI11)
+    lz_warnings(${app})
+  endif()
+endforeach()

@@ -1,0 +1,31 @@
+include(GoogleTest)
+
+# Real data shipped by Debian's opencv-doc (Middlebury Aloe, stereo chessboards).
+set(LZ_OPENCV_DATA_DIR "/usr/share/doc/opencv-doc/examples/data" CACHE PATH "opencv-doc example data")
+
+# One test executable per module: tests/<module>/*_test.cpp -> lz_<module>_tests.
+file(GLOB test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+  if(IS_DIRECTORY ${dir})
+    get_filename_component(module ${dir} NAME)
+    file(GLOB srcs CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+    if(srcs)
+      set(exe lz_${module}_tests)
+      add_executable(${exe} ${srcs})
+      # Module tests link their module plus the simulator and io (test data); pipeline tests link all.
+      if(module STREQUAL "pipeline" OR module STREQUAL "capture" OR module STREQUAL "apps")
+        set(deps lz_pipeline)
+      else()
+        set(deps lz_${module} lz_sim lz_io)
+      endif()
+      target_link_libraries(${exe} PRIVATE ${deps} GTest::gtest GTest::gtest_main)
+      target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+      target_compile_definitions(${exe} PRIVATE
+        LZ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+        LZ_OPENCV_DATA_DIR="${LZ_OPENCV_DATA_DIR}"
+        LZ_BINARY_DIR="${PROJECT_BINARY_DIR}")
+      lz_warnings(${exe})
+      gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
+    endif()
+  endif()
+endforeach()
