@@ -25,6 +25,9 @@ foreach(dir ${test_dirs})
         LZ_OPENCV_DATA_DIR="${LZ_OPENCV_DATA_DIR}"
         LZ_BINARY_DIR="${PROJECT_BINARY_DIR}")
       lz_warnings(${exe})
+      if(module STREQUAL "pipeline" OR module STREQUAL "apps")
+        add_dependencies(${exe} lz-pipeline lz-sim)  # tests run the real binaries too
+      endif()
       gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})
     endif()
   endif()

@@ -2,6 +2,11 @@
 // A time-indexed ring of attitudes: one writer (the IMU node), many lock-free readers (the cloud
 // node). at(t) interpolates (slerp) between the two samples around t, or returns the newest sample
 // if it is within tolerance of t; nullopt means "no attitude" (too old, too new, or empty).
+//
+// Lock-free: every slot is a seqlock. Sample k lives in slot k % capacity, and that slot's version
+// is 2 * (k / capacity + 1) once sample k is complete (odd while being written), so a reader knows
+// exactly which sample it read and detects both a concurrent write and a completed overwrite.
+// Slot fields are relaxed atomics, so there is no data race even for torn reads (TSan-clean).
 #include <Eigen/Geometry>
 #include <array>
 #include <atomic>
@@ -13,22 +18,26 @@ namespace lz::imu {
 
 class AttitudeBuffer {
  public:
-  explicit AttitudeBuffer(size_t capacity = 1024);
-  /// Writer only. t_ns must increase.
+  explicit AttitudeBuffer(size_t capacity = 1024);   ///< capacity >= 2 (smaller values are raised)
+  /// Writer only. t_ns must increase; a non-increasing t_ns is ignored.
   void push(int64_t t_ns, const Eigen::Quaterniond& q_world_body);
-  /// Any thread.
+  /// Any thread. Between two stored samples: slerp. Newer than the newest by <= tolerance_ns:
+  /// the newest. Otherwise (older than the oldest still stored, too new, empty): nullopt.
   std::optional<Eigen::Quaterniond> at(int64_t t_ns, int64_t tolerance_ns) const;
   int64_t newestTimeNs() const;   ///< 0 if empty
+  size_t capacity() const { return slots_.size(); }
 
  private:
   struct Slot {
     std::atomic<uint64_t> version{0};  // odd while being written
-    int64_t t_ns = 0;
-    double q[4] = {1, 0, 0, 0};        // w x y z
+    std::atomic<int64_t> t_ns{0};
+    std::atomic<double> q[4] = {1.0, 0.0, 0.0, 0.0};  // w x y z
   };
-  bool read(size_t idx, int64_t& t, Eigen::Quaterniond& q) const;
+  /// Reads logical sample k (k < count_). False if it has been overwritten (or is being).
+  bool read(uint64_t k, int64_t& t, Eigen::Quaterniond& q) const;
   std::vector<Slot> slots_;
   std::atomic<uint64_t> count_{0};   // samples written
+  int64_t last_pushed_t_ns_ = 0;     // writer only
 };
 
 }  // namespace lz::imu

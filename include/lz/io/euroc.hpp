@@ -9,6 +9,7 @@
 // IMU values are written with round-trip precision so replay reproduces the simulator exactly.
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,10 +34,14 @@ class EurocWriter {
   /// Flushes and closes the CSV files (also done by the destructor).
   void close();
   ~EurocWriter();
+  EurocWriter(EurocWriter&&) noexcept;
+  EurocWriter& operator=(EurocWriter&&) noexcept;
+  EurocWriter(const EurocWriter&) = delete;
+  EurocWriter& operator=(const EurocWriter&) = delete;
 
  private:
   struct Impl;
-  Impl* impl_;
+  std::unique_ptr<Impl> impl_;
 };
 
 struct EurocFrameEntry {

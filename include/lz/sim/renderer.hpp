@@ -31,11 +31,16 @@ class StereoRenderer {
   cv::Mat renderDepth(const Pose& T_world_cam0, const cv::Matx33d& K, const cv::Matx33d& R_cam0_cam,
                       cv::Size size) const;
 
+  /// The unit ray of distorted pixel (u, v) of camera 0 or 1, in that camera's own frame.
+  Eigen::Vector3d pixelRay(int camera, int u, int v) const;
+
  private:
   StereoCalibration calib_;
   const HeightField& world_;
   RenderConfig cfg_;
   std::vector<Eigen::Vector3f> rays0_, rays1_;  // unit rays per pixel in each camera frame
+  Eigen::Matrix3d R_cam0_cam1_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d c1_in_cam0_ = Eigen::Vector3d::Zero();  // cam1 centre in the cam0 frame
 };
 
 }  // namespace lz::sim

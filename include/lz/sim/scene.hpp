@@ -55,13 +55,25 @@ class HeightField {
   const std::vector<BoxPrimitive>& boxes() const { return boxes_; }
 
  private:
+  /// A square, power-of-two, wrapped noise tile with a box-filtered mip pyramid.
+  struct Tile {
+    std::vector<std::vector<float>> levels;  // level l is (n >> l)^2, row-major
+    int n = 0;                               // level-0 side (power of two)
+    double texel_m = 0;                      // level-0 metres per texel
+    double inv_texel = 0;                    // 1 / texel_m
+    /// Trilinear lookup at (x, y) metres; lod 0 = level 0, clamped to the pyramid.
+    double sample(double x_m, double y_m, double lod) const;
+    double bilinear(int level, double x_m, double y_m) const;
+  };
+  double groundZ(double x) const { return cfg_.ground_z_m + ground_slope_ * x; }
+
   SceneConfig cfg_;
   Eigen::Vector3d ground_n_;     // unit normal of the ground plane
   double ground_d_ = 0;          // plane: ground_n_ . p = ground_d_
+  double ground_slope_ = 0;      // dz/dx of the ground
   std::vector<BoxPrimitive> boxes_;
-  std::vector<float> tex_coarse_, tex_fine_;  // precomputed noise tiles
-  int tex_coarse_n_ = 0, tex_fine_n_ = 0;
-  double tex_coarse_m_ = 0, tex_fine_m_ = 0;  // metres per texel
+  BoxPrimitive boxes_bound_{0, 0, 0, 0, 0};  // union of boxes_ (for an early out)
+  Tile tex_macro_, tex_coarse_, tex_fine_;   // precomputed noise tiles, metres-scale to mm-scale
 };
 
 }  // namespace lz::sim

@@ -38,6 +38,9 @@ struct SimFrame {
 class Simulator {
  public:
   explicit Simulator(const SimConfig& cfg);
+  // renderer_ refers to world_, so a copy or move would dangle.
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
 
   size_t frameCount() const;
   int64_t frameTimeNs(size_t i) const;

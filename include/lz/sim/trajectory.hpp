@@ -36,8 +36,13 @@ class DescentTrajectory {
 
  private:
   double altitude(double t_s) const;
+  /// Altitude and its first two time derivatives.
+  void altitudeDerivs(double t_s, double& z, double& dz, double& ddz) const;
   TrajectoryConfig cfg_;
   double ground_z_m_;
+  double ramp_s_ = 0;     // duration of each cosine speed ramp
+  double cruise_s_ = 0;   // duration at constant descent speed
+  double descent_s_ = 0;  // 2 * ramp + cruise
 };
 
 }  // namespace lz::sim

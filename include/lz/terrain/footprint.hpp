@@ -23,12 +23,16 @@ struct StereoVerdict {
   CellSafety safety = CellSafety::Unknown;
   double worst_slope_deg = 0;      ///< over footprint cells with a fit
   double worst_roughness_m = 0;
-  double min_coverage = 0;         ///< lowest valid/expected ratio over footprint cells
+  /// Lowest valid/expected ratio over footprint cells (a cell without points counts as 0; cells
+  /// without an expected count are skipped); NaN when no footprint cell has one.
+  double min_coverage = 0;
   std::string reason;              ///< e.g. "slope 21.3 deg > 10", "coverage 0.05 < 0.3"
   std::vector<CellSafety> cells;   ///< per grid cell (same order as GridResult::cells)
   std::vector<bool> in_footprint;  ///< per grid cell
 };
 
+/// Footprint cells: those whose centres lie within +-size_m/2 of the point under the camera.
+/// Every grid cell is classified (for the overlay); only footprint cells decide the verdict.
 StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg);
 
 }  // namespace lz::terrain

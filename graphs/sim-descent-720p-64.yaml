@@ -1,0 +1,15 @@
+# Benchmark graph: 1280x720 with 64 disparities (the issue's reference point). 64 disparities reach
+# down to f*B/64 = 1.31 m, so this descent ends at 1.5 m.
+source:
+  type: sim
+sim:
+  fps: 30
+  trajectory:
+    start_alt_m: 6.0
+    end_alt_m: 1.5
+matcher:
+  num_disparities: 64
+runtime:
+  threads: 2
+  max_in_flight: 2
+  decision_deadline_ms: 150

@@ -1,0 +1,35 @@
+#pragma once
+// The simulated descent as a source. Every frame is rendered ahead into memory at construction
+// (in parallel), so the simulator is never what a profile measures.
+#include <vector>
+
+#include "lz/capture/source.hpp"
+#include "lz/sim/simulator.hpp"
+
+namespace lz::capture {
+
+class SimSource : public Source {
+ public:
+  /// max_frames > 0 renders only the first max_frames frames.
+  explicit SimSource(const sim::SimConfig& cfg, size_t max_frames = 0);
+  bool next(SourceEvent& ev) override;
+  const StereoCalibration& calibration() const override { return sim_.calibration(); }
+  size_t frameCount() const override { return frames_.size(); }
+  std::string describe() const override;
+  const sim::Simulator& simulator() const { return sim_; }
+  /// Pre-rendering time (seconds), for the log.
+  double renderSeconds() const { return render_s_; }
+
+ private:
+  sim::Simulator sim_;
+  struct Frame {
+    int64_t t_ns;
+    std::shared_ptr<const cv::Mat> left, right;
+    FrameTruth truth;
+  };
+  std::vector<Frame> frames_;
+  size_t next_frame_ = 0, next_imu_ = 0;
+  double render_s_ = 0;
+};
+
+}  // namespace lz::capture

@@ -1,0 +1,85 @@
+#pragma once
+// The decision sink and its deadline watchdog.
+//  - Every frame the source delivers is registered with a deadline t_ns + D.
+//  - Decisions are written in seq order. A frame without a result by its deadline gets ABORT
+//    "deadline" at the deadline (from the watchdog thread, which is not a TBB task, so it fires even
+//    when every worker is busy). A result that comes later is dropped and counted: never a late LAND.
+//  - A frame superseded before admission is removed (counted as dropped, no decision).
+//  - Heartbeat: when no decision has been written for heartbeat_ms, ABORT "stale" (seq -1).
+// Thread-safe. Writers are called under the sink's lock, in order.
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "lz/pipeline/latency_monitor.hpp"
+#include "lz/pipeline/messages.hpp"
+
+namespace lz::pipeline {
+
+struct DecisionRecord {
+  int64_t seq = -1;            ///< -1 for a heartbeat
+  int64_t t_ns = 0;            ///< capture time of the frame (heartbeat: emit time)
+  int64_t emit_ns = 0;         ///< steady_clock when written
+  Decision decision = Decision::Abort;
+  std::string reason;
+  double latency_ms = 0;       ///< emit - capture
+  double slope_deg = std::nan("");
+  double roughness_m = std::nan("");
+  double coverage = std::nan("");
+  double median_depth_m = std::nan("");
+  FrameTruth truth;
+};
+
+/// Receives decisions in order. Called with the sink's lock held: keep it short, never call back.
+using DecisionWriter = std::function<void(const DecisionRecord&)>;
+
+/// JSON object per line: seq, t_ns, decision, reason, latency_ms, slope_deg, roughness_m, ...
+std::string toJsonLine(const DecisionRecord& r);
+
+class DecisionSink {
+ public:
+  /// deadline_ns <= 0 disables deadlines and heartbeats (deterministic mode).
+  DecisionSink(int64_t deadline_ns, int64_t heartbeat_ns, LatencyMonitor& mon, DecisionWriter writer);
+  ~DecisionSink();
+
+  void registerFrame(uint64_t seq, int64_t t_ns, const FrameTruth& truth);
+  /// The frame was replaced by a newer one before admission.
+  void supersede(uint64_t seq);
+  /// True while the frame still waits for a decision (not expired, not superseded).
+  bool pending(uint64_t seq) const;
+  /// A result from the graph. False if it came too late (dropped).
+  bool complete(const DecisionMsg& msg);
+
+  /// Starts/stops the watchdog thread (no-op without deadlines).
+  void start();
+  void stop();
+
+ private:
+  struct Entry {
+    uint64_t seq;
+    int64_t t_ns, deadline_ns;
+    FrameTruth truth;
+    bool done = false;
+    DecisionRecord rec;
+  };
+  void flushLocked();
+  void writeLocked(DecisionRecord& r);
+  void expireLocked(int64_t now);
+  void watchdogLoop();
+
+  const int64_t deadline_ns_, heartbeat_ns_;
+  LatencyMonitor& mon_;
+  DecisionWriter writer_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Entry> pending_;   // in seq order
+  int64_t last_emit_ns_ = 0;
+  bool running_ = false, stop_ = false;
+  std::thread watchdog_;
+};
+
+}  // namespace lz::pipeline

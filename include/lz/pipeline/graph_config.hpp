@@ -1,0 +1,88 @@
+#pragma once
+// The graph file: one YAML per camera setup (graphs/*.yaml). Each section maps to one config struct.
+// Unknown keys, wrong types and out-of-range values are rejected with the file and the key path.
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "lz/fusion/fusion_rules.hpp"
+#include "lz/imu/madgwick_filter.hpp"
+#include "lz/sim/simulator.hpp"
+#include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/matcher.hpp"
+#include "lz/stereo/rectifier.hpp"
+#include "lz/terrain/footprint.hpp"
+#include "lz/terrain/terrain_grid.hpp"
+
+namespace lz::pipeline {
+
+struct SourceConfig {
+  std::string type = "sim";      ///< sim (built-in simulated descent) | euroc (replay a folder)
+  std::string path;              ///< euroc: dataset root (relative paths are relative to the graph file)
+  bool realtime = true;          ///< pace frames at their recorded rate; false = as fast as possible
+  double rate_scale = 1.0;       ///< realtime playback speed factor (2 = twice as fast)
+  int max_frames = 0;            ///< stop after this many frames (0 = all)
+};
+
+struct CalibrationConfig {
+  std::string path;              ///< OpenCV YAML stereo calibration; "" = the source's own
+};
+
+struct ImuStageConfig {
+  imu::MadgwickConfig madgwick;
+  double attitude_tolerance_ms = 20.0;  ///< max gap between a frame and the attitude used for it
+};
+
+struct MatchStageConfig {
+  stereo::MatcherConfig matcher;
+  double inject_delay_ms = 0.0;  ///< test hook: extra sleep in the matching node
+};
+
+struct GridStageConfig {
+  terrain::GridConfig grid;
+  stereo::CloudConfig cloud;     ///< roi_half_m is derived from the grid extent
+};
+
+struct RuntimeConfig {
+  int threads = 2;                    ///< oneTBB arena size (worker threads + the main thread)
+  int max_in_flight = 2;              ///< frames admitted into the graph at once
+  double decision_deadline_ms = 150;  ///< a frame without a decision by capture + this gets ABORT
+  double heartbeat_ms = 0;            ///< no decision for this long => ABORT "stale" (0 = the deadline)
+  bool deterministic = false;         ///< one thread, every frame processed in order, no deadlines
+  double stats_period_ms = 1000;      ///< live stats line period on stderr (0 = off)
+};
+
+struct OutputsConfig {
+  std::string overlay_dir;       ///< write overlay PNGs here ("" = off)
+  int overlay_every = 1;         ///< write every n-th overlay
+  bool print_config = true;      ///< print the effective config to stderr at start
+};
+
+struct GraphConfig {
+  std::string file;              ///< the graph file this came from ("" = built-in defaults)
+  SourceConfig source;
+  sim::SimConfig sim;
+  CalibrationConfig calibration;
+  stereo::RectifyConfig rectify;
+  MatchStageConfig matcher;
+  ImuStageConfig imu;
+  GridStageConfig grid;
+  terrain::FootprintConfig footprint;
+  fusion::FusionRulesConfig fusion;
+  RuntimeConfig runtime;
+  OutputsConfig outputs;
+};
+
+/// Loads and validates a graph file. Throws lz::InputError(file, key, expected).
+GraphConfig loadGraphConfig(const std::string& path);
+/// Applies "section.key=value" overrides (YAML scalars) on top of a loaded config file.
+GraphConfig loadGraphConfig(const std::string& path, const std::vector<std::string>& overrides);
+/// Same, from YAML text (file is the name used in errors; relative paths resolve against its folder).
+GraphConfig parseGraphConfig(const std::string& yaml_text, const std::string& file,
+                             const std::vector<std::string>& overrides = {});
+/// Writes the effective config, one key per line with its doc.
+void printGraphConfig(const GraphConfig& cfg, std::ostream& out);
+/// Cross-field checks and derived values (e.g. grid ROI, the simulator's truth limits).
+void finalizeGraphConfig(GraphConfig& cfg);
+
+}  // namespace lz::pipeline

@@ -1,0 +1,89 @@
+#pragma once
+// Per-node latency, capture-to-decision latency, queue depths and counters. Node adapters stamp
+// enter/leave; everything is thread-safe (atomics plus a short mutex per histogram).
+// Percentiles come from the most recent kWindow samples of each series.
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace lz::pipeline {
+
+/// Latency series with p50/p90/p99/max over a sliding window and totals since start.
+class LatencySeries {
+ public:
+  static constexpr size_t kWindow = 8192;
+  void add(double ms);
+  struct Summary {
+    uint64_t count = 0;
+    double mean_ms = 0, p50_ms = 0, p90_ms = 0, p99_ms = 0, max_ms = 0;
+  };
+  Summary summary() const;
+
+ private:
+  mutable std::mutex mu_;
+  std::vector<double> ring_;
+  size_t next_ = 0;
+  uint64_t count_ = 0;
+  double sum_ = 0, max_ = 0;
+};
+
+/// The graph's stages, in order along the stereo chain.
+enum class Stage : int { Rectify = 0, Match, Cloud, Grid, Decide, Sink, Overlay, Imu, kCount };
+const char* stageName(Stage s);
+
+class LatencyMonitor {
+ public:
+  static constexpr int kStages = static_cast<int>(Stage::kCount);
+
+  void enter(Stage s) { started_[idx(s)].fetch_add(1, std::memory_order_relaxed); }
+  void leave(Stage s, double ms) {
+    finished_[idx(s)].fetch_add(1, std::memory_order_relaxed);
+    series_[idx(s)].add(ms);
+  }
+  void error(Stage s) { errors_[idx(s)].fetch_add(1, std::memory_order_relaxed); }
+  void decision(double capture_to_decision_ms) { e2e_.add(capture_to_decision_ms); }
+
+  /// Items handed to stage s but not yet started by it (for chain stages).
+  int64_t queueDepth(Stage s) const;
+  uint64_t started(Stage s) const { return started_[idx(s)].load(); }
+  uint64_t finished(Stage s) const { return finished_[idx(s)].load(); }
+  uint64_t errors(Stage s) const { return errors_[idx(s)].load(); }
+  LatencySeries::Summary stage(Stage s) const { return series_[idx(s)].summary(); }
+  LatencySeries::Summary endToEnd() const { return e2e_.summary(); }
+
+  // Counters set by the admission, sink and runner.
+  std::atomic<uint64_t> frames_offered{0};     ///< frames the source delivered
+  std::atomic<uint64_t> frames_admitted{0};    ///< entered the graph
+  std::atomic<uint64_t> frames_dropped{0};     ///< superseded by a newer frame before admission
+  std::atomic<uint64_t> frames_expired_waiting{0};  ///< deadline passed while waiting for admission
+  std::atomic<uint64_t> bad_frames{0};         ///< undecodable input, skipped
+  std::atomic<uint64_t> decisions{0};          ///< decisions emitted (all kinds)
+  std::atomic<uint64_t> decisions_land{0};
+  std::atomic<uint64_t> decisions_abort{0};
+  std::atomic<uint64_t> decisions_unknown{0};
+  std::atomic<uint64_t> deadline_aborts{0};    ///< ABORT "deadline" emitted by the watchdog
+  std::atomic<uint64_t> stale_aborts{0};       ///< ABORT "stale" heartbeats
+  std::atomic<uint64_t> late_results{0};       ///< results that came after their deadline (dropped)
+  std::atomic<uint64_t> imu_samples{0};
+  std::atomic<uint64_t> imu_dropped{0};
+  std::atomic<int> in_flight{0};
+  std::atomic<int> max_in_flight_seen{0};
+
+  /// One line for the live log.
+  std::string liveLine(double elapsed_s) const;
+  /// Multi-line summary table.
+  std::string summary(double elapsed_s) const;
+
+ private:
+  static size_t idx(Stage s) { return static_cast<size_t>(s); }
+  std::array<std::atomic<uint64_t>, kStages> started_{};
+  std::array<std::atomic<uint64_t>, kStages> finished_{};
+  std::array<std::atomic<uint64_t>, kStages> errors_{};
+  std::array<LatencySeries, kStages> series_;
+  LatencySeries e2e_;
+};
+
+}  // namespace lz::pipeline

@@ -1,0 +1,70 @@
+#pragma once
+// One payload struct per graph edge. Heavy data is shared_ptr<const ...>: copies are cheap and no
+// stage mutates another's data. Every payload carries the frame header; a stage that fails on a
+// frame sets header.error and passes the frame on, so the decision says why.
+#include <Eigen/Core>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "lz/core/types.hpp"
+#include "lz/stereo/matcher.hpp"
+#include "lz/terrain/footprint.hpp"
+#include "lz/terrain/point_cloud.hpp"
+#include "lz/terrain/terrain_grid.hpp"
+
+namespace lz::pipeline {
+
+struct FrameHeader {
+  uint64_t seq = 0;
+  int64_t t_ns = 0;          ///< steady_clock at capture
+  int64_t t_sensor_ns = 0;   ///< sensor clock
+  FrameTruth truth;
+  std::string error;         ///< non-empty: an earlier stage failed on this frame
+};
+
+/// rectify -> match
+struct RectifiedMsg {
+  FrameHeader hdr;
+  std::shared_ptr<const cv::Mat> left_rect, right_rect;
+};
+
+/// match -> cloud
+struct DisparityMsg {
+  FrameHeader hdr;
+  std::shared_ptr<const cv::Mat> left_rect;
+  std::shared_ptr<const stereo::Disparity> disparity;
+};
+
+/// cloud -> grid
+struct CloudMsg {
+  FrameHeader hdr;
+  std::shared_ptr<const cv::Mat> left_rect;
+  std::shared_ptr<const terrain::PointCloud> cloud;  ///< level frame; null when no attitude
+  Eigen::Matrix3d R_level_rect = Eigen::Matrix3d::Identity();
+  bool attitude_ok = false;
+};
+
+/// grid -> decide (and -> overlay)
+struct VerdictMsg {
+  FrameHeader hdr;
+  std::shared_ptr<const cv::Mat> left_rect;
+  std::shared_ptr<const terrain::GridResult> grid;
+  std::shared_ptr<const terrain::StereoVerdict> verdict;
+  Eigen::Matrix3d R_level_rect = Eigen::Matrix3d::Identity();
+  bool attitude_ok = false;
+  double median_depth_m = std::nan("");
+};
+
+/// decide -> sink
+struct DecisionMsg {
+  FrameHeader hdr;
+  Decision decision = Decision::Unknown;
+  std::string reason;
+  double slope_deg = std::nan("");
+  double roughness_m = std::nan("");
+  double coverage = std::nan("");
+  double median_depth_m = std::nan("");
+};
+
+}  // namespace lz::pipeline

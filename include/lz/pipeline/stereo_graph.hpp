@@ -1,0 +1,83 @@
+#pragma once
+// Builds the whole oneTBB flow graph from the config, in one place:
+//
+//   frame gateway (async_node) -> rectify -> match (serial) -> cloud+gravity -> grid+footprint -+-> decide -> sink
+//   imu gateway (async_node)   -> imu (serial Madgwick) -> AttitudeBuffer (read by cloud)     +-> overlay (rejecting)
+//
+// Every chain edge is bounded by the entry limiter (FrameAdmission): at most max_in_flight frames
+// are anywhere in the chain, so no queue can grow with the input rate. The IMU edge is bounded by a
+// counter (samples beyond kImuQueueCap are dropped and counted).
+// Node adapters time each stage into the LatencyMonitor and catch every exception: a failing frame
+// carries its error to the sink and becomes UNKNOWN; the graph never stops for a bad frame.
+// Construct inside the task_arena that will run the graph.
+#include <tbb/flow_graph.h>
+
+#include <atomic>
+#include <memory>
+
+#include "lz/core/stereo_calibration.hpp"
+#include "lz/imu/attitude_buffer.hpp"
+#include "lz/imu/madgwick_filter.hpp"
+#include "lz/pipeline/decision_sink.hpp"
+#include "lz/pipeline/frame_admission.hpp"
+#include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/latency_monitor.hpp"
+#include "lz/pipeline/messages.hpp"
+#include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/rectifier.hpp"
+#include "lz/terrain/terrain_grid.hpp"
+
+namespace lz::pipeline {
+
+class StereoGraph {
+ public:
+  static constexpr int kImuQueueCap = 1024;
+
+  /// Throws lz::InputError if the calibration or a stage config is unusable.
+  StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib, LatencyMonitor& mon, DecisionSink& sink);
+  ~StereoGraph();
+
+  tbb::flow::graph& graph() { return g_; }
+  /// The entry limiter; frames go in through admission().offer().
+  FrameAdmission& admission() { return *admission_; }
+
+  /// Any thread. Never blocks on graph work.
+  void submitImu(const ImuSample& s);
+  /// Live mode: keep wait_for_all() running until releaseWait().
+  void reserveWait();
+  void releaseWait();
+
+  const stereo::RectifiedGeometry& geometry() const { return rectifier_->geometry(); }
+
+ private:
+  using FrameIn = tbb::flow::async_node<tbb::flow::continue_msg, StereoFrame>;
+  using ImuIn = tbb::flow::async_node<tbb::flow::continue_msg, ImuSample>;
+  void build();
+
+  const GraphConfig cfg_;
+  LatencyMonitor& mon_;
+  DecisionSink& sink_;
+  std::unique_ptr<stereo::Rectifier> rectifier_;
+  std::unique_ptr<stereo::StereoMatcher> matcher_;
+  std::unique_ptr<stereo::CloudBuilder> cloud_;
+  std::unique_ptr<terrain::TerrainGrid> grid_;
+  imu::MadgwickFilter madgwick_;
+  imu::AttitudeBuffer attitude_;
+  std::atomic<int> imu_queued_{0};
+  std::atomic<uint64_t> overlay_count_{0};
+
+  tbb::flow::graph g_;
+  std::unique_ptr<FrameIn> frame_in_;
+  std::unique_ptr<ImuIn> imu_in_;
+  std::unique_ptr<tbb::flow::function_node<StereoFrame, RectifiedMsg>> rectify_;
+  std::unique_ptr<tbb::flow::function_node<RectifiedMsg, DisparityMsg>> match_;
+  std::unique_ptr<tbb::flow::function_node<DisparityMsg, CloudMsg>> cloud_node_;
+  std::unique_ptr<tbb::flow::function_node<CloudMsg, VerdictMsg>> grid_node_;
+  std::unique_ptr<tbb::flow::function_node<VerdictMsg, DecisionMsg>> decide_;
+  std::unique_ptr<tbb::flow::function_node<DecisionMsg, tbb::flow::continue_msg>> sink_node_;
+  std::unique_ptr<tbb::flow::function_node<VerdictMsg, tbb::flow::continue_msg, tbb::flow::rejecting>> overlay_;
+  std::unique_ptr<tbb::flow::function_node<ImuSample, tbb::flow::continue_msg>> imu_node_;
+  std::unique_ptr<FrameAdmission> admission_;
+};
+
+}  // namespace lz::pipeline

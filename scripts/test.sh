@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Installs what is needed, builds (Release) and runs the whole test suite (CTest + GoogleTest).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j "$(nproc)"
+ctest --test-dir build --output-on-failure -j 2 --timeout 600

@@ -1,0 +1,75 @@
+// lz-pipeline: the onboard landing-zone evaluation pipeline.
+// Writes one JSON decision per line to stdout; logs, live stats and the summary go to stderr.
+// Exit codes: 0 ok, 2 bad input or config, 1 internal error.
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+#include <mutex>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/runner.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "lz-pipeline: decides LAND / ABORT / UNKNOWN for the ground under a descending drone, from stereo + IMU,\n"
+      "through a bounded oneTBB flow graph with a decision deadline. Decisions go to stdout as JSON lines\n"
+      "(seq, t_ns, decision, reason, latency_ms, slope_deg, roughness_m, coverage, depth_m, gt_*);\n"
+      "live stats (1/s) and the latency summary go to stderr. Without --graph it runs the built-in\n"
+      "simulated descent (6 m to 1 m over flat ground)."};
+  std::string graph_file;
+  int frames = 0;
+  std::string overlay_dir;
+  int threads = 0;
+  bool deterministic = false;
+  bool quiet = false;
+  bool print_only = false;
+  std::vector<std::string> sets;
+  app.add_option("--graph,-g", graph_file, "graph file (YAML, see graphs/); default: built-in simulated descent")
+      ->check(CLI::ExistingFile);
+  app.add_option("--frames,-n", frames, "stop after N frames (0 = the whole source)")->check(CLI::NonNegativeNumber);
+  app.add_option("--overlay-dir", overlay_dir, "write the paper's overlay PNG for each frame into DIR");
+  app.add_option("--threads,-j", threads, "oneTBB arena size (default: runtime.threads)")->check(CLI::PositiveNumber);
+  app.add_flag("--deterministic", deterministic,
+               "one thread, every frame decided in order, no deadlines (tests and replay)");
+  app.add_option("--set", sets, "override a graph key, e.g. --set matcher.num_disparities=64 (repeatable)");
+  app.add_flag("--quiet,-q", quiet, "no effective-config print and no live stats line");
+  app.add_flag("--print-config", print_only, "print the effective config and exit");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    lz::pipeline::GraphConfig cfg = graph_file.empty()
+                                        ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
+                                        : lz::pipeline::loadGraphConfig(graph_file, sets);
+    if (frames > 0) cfg.source.max_frames = frames;
+    if (!overlay_dir.empty()) cfg.outputs.overlay_dir = overlay_dir;
+    if (threads > 0) cfg.runtime.threads = threads;
+    if (deterministic) cfg.runtime.deterministic = true;
+    if (quiet) {
+      cfg.outputs.print_config = false;
+      cfg.runtime.stats_period_ms = 0;
+    }
+    lz::pipeline::finalizeGraphConfig(cfg);
+    if (print_only) {
+      lz::pipeline::printGraphConfig(cfg, std::cout);
+      return 0;
+    }
+    if (cfg.outputs.print_config) lz::pipeline::printGraphConfig(cfg, std::cerr);
+
+    auto source = lz::pipeline::makeSource(cfg);
+    std::cerr << "lz: source: " << source->describe() << std::endl;
+    lz::pipeline::PipelineRunner runner(cfg);
+    const auto result = runner.run(
+        *source, [](const lz::pipeline::DecisionRecord& r) { std::cout << lz::pipeline::toJsonLine(r) << '\n'; },
+        quiet ? nullptr : &std::cerr);
+    std::cout.flush();
+    std::cerr << result.summary;
+    return 0;
+  } catch (const lz::InputError& e) {
+    std::cerr << "lz-pipeline: error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "lz-pipeline: internal error: " << e.what() << std::endl;
+    return 1;
+  }
+}

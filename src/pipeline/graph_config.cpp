@@ -1,0 +1,246 @@
+#include "lz/pipeline/graph_config.hpp"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/config_binder.hpp"
+
+namespace lz::pipeline {
+namespace {
+
+constexpr double kBig = 1e9;
+
+void bindSim(ConfigBinder& b, sim::SimConfig& s) {
+  b.field("fps", s.fps, 1, 240, "camera rate (Hz)");
+  b.field("seed", s.seed, "master seed: texture, noise, biases");
+  b.section("scene", [&](ConfigBinder& c) {
+    auto& v = s.scene;
+    c.choice("type", v.type, {"flat", "slope", "steps", "box", "textureless"}, "surface under the drone");
+    c.field("slope_deg", v.slope_deg, -45, 45, "ground slope, rising along +x");
+    c.field("ground_z_m", v.ground_z_m, -100, 100, "ground height at the origin");
+    c.field("box_size_x_m", v.box_size_x_m, 0.01, 10, "box footprint x");
+    c.field("box_size_y_m", v.box_size_y_m, 0.01, 10, "box footprint y");
+    c.field("box_height_m", v.box_height_m, 0.0, 10, "box height above ground");
+    c.field("step_rise_m", v.step_rise_m, 0.01, 2, "steps: rise per step");
+    c.field("step_run_m", v.step_run_m, 0.05, 5, "steps: tread depth");
+    c.field("step_count", v.step_count, 1, 100, "steps: number of steps");
+    c.field("textureless_half_m", v.textureless_half_m, 0.0, 100, "half side of the uniform patch");
+    c.field("texture_contrast", v.texture_contrast, 0.0, 1.0, "texture amplitude scale");
+  });
+  b.section("rig", [&](ConfigBinder& c) {
+    auto& v = s.rig;
+    c.field("width", v.width, 64, 8192, "image width (px)");
+    c.field("height", v.height, 48, 8192, "image height (px)");
+    c.field("focal_px", v.focal_px, 10, 20000, "focal length (px)");
+    c.field("baseline_m", v.baseline_m, 0.01, 2, "stereo baseline");
+    c.field("k1", v.k1, -1, 1, "radial distortion k1");
+    c.field("k2", v.k2, -1, 1, "radial distortion k2");
+    c.field("p1", v.p1, -0.1, 0.1, "tangential distortion p1");
+    c.field("p2", v.p2, -0.1, 0.1, "tangential distortion p2");
+    c.field("misalign_deg", v.misalign_deg, 0, 10, "right camera rotation error");
+    c.field("principal_offset_px", v.principal_offset_px, 0, 200, "principal point offset from centre");
+  });
+  b.section("trajectory", [&](ConfigBinder& c) {
+    auto& v = s.trajectory;
+    c.field("start_alt_m", v.start_alt_m, 0.3, 200, "height at the start");
+    c.field("end_alt_m", v.end_alt_m, 0.3, 200, "height at the end");
+    c.field("descent_mps", v.descent_mps, 0.01, 20, "descent speed");
+    c.field("hover_start_s", v.hover_start_s, 0, 600, "hover before the descent");
+    c.field("hover_end_s", v.hover_end_s, 0, 600, "hover after the descent");
+    c.field("sway_deg", v.sway_deg, 0, 30, "roll/pitch sway amplitude");
+    c.field("sway_hz", v.sway_hz, 0, 10, "sway frequency");
+    c.field("drift_m", v.drift_m, 0, 10, "horizontal drift amplitude");
+    c.field("yaw_deg", v.yaw_deg, -360, 360, "initial heading");
+    c.field("yaw_rate_dps", v.yaw_rate_dps, -90, 90, "heading rate");
+  });
+  b.section("imu", [&](ConfigBinder& c) {
+    auto& v = s.imu;
+    c.field("rate_hz", v.rate_hz, 10, 2000, "IMU sample rate");
+    c.field("gyro_noise_rad_s", v.gyro_noise_rad_s, 0, 1, "gyro white noise per sample");
+    c.field("accel_noise_mps2", v.accel_noise_mps2, 0, 10, "accel white noise per sample");
+    c.field("gyro_bias_rad_s", v.gyro_bias_rad_s, 0, 1, "gyro bias magnitude");
+    c.field("accel_bias_mps2", v.accel_bias_mps2, 0, 10, "accel bias magnitude");
+  });
+  b.section("render", [&](ConfigBinder& c) {
+    auto& v = s.render;
+    c.field("noise_sigma", v.noise_sigma, 0, 50, "sensor noise (grey levels)");
+    c.field("gain", v.gain, 0.05, 5, "lighting gain");
+    c.field("ambient", v.ambient, 0, 1, "ambient share of shading");
+  });
+}
+
+void bindAll(ConfigBinder& b, GraphConfig& g) {
+  b.section("source", [&](ConfigBinder& c) {
+    c.choice("type", g.source.type, {"sim", "euroc"}, "sim = built-in simulated descent, euroc = replay");
+    c.field("path", g.source.path, "euroc dataset root");
+    c.field("realtime", g.source.realtime, "pace at the recorded rate (false = as fast as possible)");
+    c.field("rate_scale", g.source.rate_scale, 0.01, 100, "realtime speed factor");
+    c.field("max_frames", g.source.max_frames, 0, 100000000, "stop after this many frames (0 = all)");
+  });
+  b.section("sim", [&](ConfigBinder& c) { bindSim(c, g.sim); });
+  b.section("calibration", [&](ConfigBinder& c) {
+    c.field("path", g.calibration.path, "OpenCV YAML stereo calibration (\"\" = the source's own)");
+  });
+  b.section("rectify", [&](ConfigBinder& c) {
+    c.field("alpha", g.rectify.alpha, 0, 1, "stereoRectify alpha (0 = crop to valid)");
+    c.field("parallel_lr", g.rectify.parallel_lr, "rectify left and right concurrently");
+  });
+  b.section("matcher", [&](ConfigBinder& c) {
+    auto& m = g.matcher.matcher;
+    c.choice("type", m.type, {"bm"}, "stereo matcher");
+    c.field("num_disparities", m.num_disparities, 16, 256, "search range (multiple of 16)");
+    c.field("min_disparity", m.min_disparity, 0, 512, "smallest disparity searched");
+    c.field("block_size", m.block_size, 5, 51, "matching window (odd)");
+    c.field("texture_threshold", m.texture_threshold, 0, 10000, "reject windows with less texture");
+    c.field("uniqueness_ratio", m.uniqueness_ratio, 0, 100, "best-match margin (percent)");
+    c.field("speckle_window", m.speckle_window, 0, 10000, "speckle filter window (0 = off)");
+    c.field("speckle_range", m.speckle_range, 0, 64, "speckle disparity variation");
+    c.field("pre_filter_cap", m.pre_filter_cap, 1, 63, "pre-filter cap");
+    c.field("disp12_max_diff", m.disp12_max_diff, -1, 64, "left-right check tolerance (-1 = off)");
+    c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
+  });
+  b.section("imu", [&](ConfigBinder& c) {
+    c.field("beta", g.imu.madgwick.beta, 0, 10, "Madgwick gain");
+    c.field("attitude_tolerance_ms", g.imu.attitude_tolerance_ms, 0, 1000, "max frame-to-attitude gap");
+  });
+  b.section("grid", [&](ConfigBinder& c) {
+    c.field("cell_size_m", g.grid.grid.cell_size_m, 0.05, 10, "cell side");
+    c.field("cells_per_side", g.grid.grid.cells_per_side, 2, 64, "cells per grid side (even)");
+    c.field("pixel_stride", g.grid.cloud.pixel_stride, 1, 16, "use every n-th pixel");
+    c.field("max_range_m", g.grid.cloud.max_range_m, 0.1, 1000, "drop points farther than this");
+  });
+  b.section("footprint", [&](ConfigBinder& c) {
+    auto& f = g.footprint;
+    c.field("size_m", f.size_m, 0.1, 20, "side of the square under the drone");
+    c.field("max_slope_deg", f.max_slope_deg, 0, 90, "steeper cells are unsafe");
+    c.field("max_roughness_m", f.max_roughness_m, 0, 10, "rougher cells are unsafe");
+    c.field("min_points_per_cell", f.min_points_per_cell, 3, 100000000, "fewer points => unknown");
+    c.field("min_coverage", f.min_coverage, 0, 1, "valid/expected points below this => unknown");
+  });
+  b.section("fusion", [&](ConfigBinder& c) {
+    c.field("require_attitude", g.fusion.require_attitude, "no attitude => UNKNOWN");
+  });
+  b.section("runtime", [&](ConfigBinder& c) {
+    auto& r = g.runtime;
+    c.field("threads", r.threads, 1, 256, "oneTBB arena size");
+    c.field("max_in_flight", r.max_in_flight, 1, 64, "frames in the graph at once");
+    c.field("decision_deadline_ms", r.decision_deadline_ms, 1, 60000, "ABORT if no decision by capture + this");
+    c.field("heartbeat_ms", r.heartbeat_ms, 0, 60000, "ABORT stale after this long without a decision (0 = deadline)");
+    c.field("deterministic", r.deterministic, "one thread, in order, no deadlines (tests, replay)");
+    c.field("stats_period_ms", r.stats_period_ms, 0, 600000, "live stats line period (0 = off)");
+  });
+  b.section("outputs", [&](ConfigBinder& c) {
+    c.field("overlay_dir", g.outputs.overlay_dir, "overlay PNG folder (\"\" = off)");
+    c.field("overlay_every", g.outputs.overlay_every, 1, 100000, "write every n-th overlay");
+    c.field("print_config", g.outputs.print_config, "print the effective config at start");
+  });
+}
+
+std::string resolveRelative(const std::string& base_file, const std::string& p) {
+  if (p.empty() || base_file.empty()) return p;
+  const std::filesystem::path path(p);
+  if (path.is_absolute()) return p;
+  return (std::filesystem::path(base_file).parent_path() / path).lexically_normal().string();
+}
+
+GraphConfig fromNode(const YAML::Node& root, const std::string& file) {
+  GraphConfig g;
+  g.file = file;
+  ConfigBinder b(ConfigBinder::Mode::Load, root, file, "");
+  bindAll(b, g);
+  b.finish();
+  g.source.path = resolveRelative(file, g.source.path);
+  g.calibration.path = resolveRelative(file, g.calibration.path);
+  finalizeGraphConfig(g);
+  return g;
+}
+
+YAML::Node parseYaml(const std::string& text, const std::string& file) {
+  try {
+    YAML::Node n = YAML::Load(text);
+    if (n && !n.IsNull() && !n.IsMap()) throw InputError(file, "(top level)", "expected a mapping of sections");
+    return n;
+  } catch (const YAML::ParserException& e) {
+    throw InputError(file, fmt::format("line {}", e.mark.line + 1), "malformed YAML: " + e.msg);
+  }
+}
+
+}  // namespace
+
+void finalizeGraphConfig(GraphConfig& g) {
+  const std::string& f = g.file.empty() ? std::string("(defaults)") : g.file;
+  if (g.matcher.matcher.num_disparities % 16 != 0) {
+    throw InputError(f, "matcher.num_disparities",
+                     fmt::format("expected a multiple of 16, got {}", g.matcher.matcher.num_disparities));
+  }
+  if (g.matcher.matcher.block_size % 2 == 0) {
+    throw InputError(f, "matcher.block_size", fmt::format("expected an odd number, got {}", g.matcher.matcher.block_size));
+  }
+  if (g.grid.grid.cells_per_side % 2 != 0) {
+    throw InputError(f, "grid.cells_per_side", "expected an even number (the footprint is centred on a cell corner)");
+  }
+  if (g.footprint.size_m > g.grid.grid.cell_size_m * g.grid.grid.cells_per_side) {
+    throw InputError(f, "footprint.size_m", "expected at most grid.cell_size_m * grid.cells_per_side");
+  }
+  if (g.source.type == "euroc" && g.source.path.empty()) {
+    throw InputError(f, "source.path", "expected the EuRoC dataset folder for source.type euroc");
+  }
+  if (!g.calibration.path.empty() && !std::filesystem::is_regular_file(g.calibration.path)) {
+    throw InputError(f, "calibration.path", "expected an existing calibration file, got '" + g.calibration.path + "'");
+  }
+  if (g.source.type == "euroc" && !std::filesystem::is_directory(g.source.path)) {
+    throw InputError(f, "source.path", "expected an existing EuRoC folder, got '" + g.source.path + "'");
+  }
+  if (g.runtime.deterministic) g.runtime.threads = 1;
+  g.grid.cloud.roi_half_m = 0.5 * g.grid.grid.cell_size_m * g.grid.grid.cells_per_side;
+  g.sim.footprint.size_m = g.footprint.size_m;
+  g.sim.footprint.cell_size_m = g.grid.grid.cell_size_m;
+  g.sim.footprint.max_slope_deg = g.footprint.max_slope_deg;
+  g.sim.footprint.max_roughness_m = g.footprint.max_roughness_m;
+}
+
+GraphConfig loadGraphConfig(const std::string& path) { return loadGraphConfig(path, {}); }
+
+GraphConfig loadGraphConfig(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "(file)", "expected a readable graph file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseGraphConfig(ss.str(), path, overrides);
+}
+
+GraphConfig parseGraphConfig(const std::string& yaml_text, const std::string& file,
+                             const std::vector<std::string>& overrides) {
+  YAML::Node root = parseYaml(yaml_text, file);
+  if (!root || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+  for (const auto& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0) throw InputError("--set", o, "expected section.key=value");
+    const std::string key = o.substr(0, eq), value = o.substr(eq + 1);
+    std::vector<std::string> parts;
+    std::stringstream ks(key);
+    for (std::string p; std::getline(ks, p, '.');) parts.push_back(p);
+    std::vector<YAML::Node> chain{root};
+    for (size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node next = chain.back()[parts[i]];
+      if (!next.IsMap()) next = YAML::Node(YAML::NodeType::Map);
+      chain.back()[parts[i]] = next;
+      chain.push_back(next);
+    }
+    chain.back()[parts.back()] = YAML::Load(value);
+  }
+  return fromNode(root, file);
+}
+
+void printGraphConfig(const GraphConfig& cfg, std::ostream& out) {
+  GraphConfig copy = cfg;
+  out << "# effective graph config" << (cfg.file.empty() ? "" : " (" + cfg.file + ")") << "\n";
+  ConfigBinder b(ConfigBinder::Mode::Print, YAML::Node(), cfg.file, "", &out);
+  bindAll(b, copy);
+}
+
+}  // namespace lz::pipeline

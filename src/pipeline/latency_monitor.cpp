@@ -1,0 +1,114 @@
+#include "lz/pipeline/latency_monitor.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+
+namespace lz::pipeline {
+
+void LatencySeries::add(double ms) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (ring_.size() < kWindow) {
+    ring_.push_back(ms);
+  } else {
+    ring_[next_] = ms;
+    next_ = (next_ + 1) % kWindow;
+  }
+  ++count_;
+  sum_ += ms;
+  max_ = std::max(max_, ms);
+}
+
+LatencySeries::Summary LatencySeries::summary() const {
+  std::vector<double> v;
+  Summary s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    v = ring_;
+    s.count = count_;
+    s.mean_ms = count_ ? sum_ / static_cast<double>(count_) : 0;
+    s.max_ms = max_;
+  }
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto pct = [&](double p) {
+    const size_t i = static_cast<size_t>(std::min<double>(static_cast<double>(v.size() - 1),
+                                                          p * static_cast<double>(v.size() - 1) + 0.5));
+    return v[i];
+  };
+  s.p50_ms = pct(0.50);
+  s.p90_ms = pct(0.90);
+  s.p99_ms = pct(0.99);
+  return s;
+}
+
+const char* stageName(Stage s) {
+  switch (s) {
+    case Stage::Rectify: return "rectify";
+    case Stage::Match: return "match";
+    case Stage::Cloud: return "cloud";
+    case Stage::Grid: return "grid";
+    case Stage::Decide: return "decide";
+    case Stage::Sink: return "sink";
+    case Stage::Overlay: return "overlay";
+    case Stage::Imu: return "imu";
+    case Stage::kCount: break;
+  }
+  return "?";
+}
+
+int64_t LatencyMonitor::queueDepth(Stage s) const {
+  const int i = static_cast<int>(s);
+  if (s == Stage::Rectify) {
+    return static_cast<int64_t>(frames_admitted.load()) - static_cast<int64_t>(started_[0].load());
+  }
+  if (s == Stage::Overlay || s == Stage::Imu) return 0;
+  return static_cast<int64_t>(finished_[static_cast<size_t>(i - 1)].load()) -
+         static_cast<int64_t>(started_[static_cast<size_t>(i)].load());
+}
+
+std::string LatencyMonitor::liveLine(double elapsed_s) const {
+  const auto e = endToEnd();
+  std::string q;
+  for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Decide, Stage::Sink}) {
+    q += fmt::format(" {}={}", stageName(s), std::max<int64_t>(0, queueDepth(s)));
+  }
+  return fmt::format(
+      "lz t={:.1f}s offered={} admitted={} decided={} (L{} A{} U{}) dropped={} deadline={} late={} bad={} "
+      "in_flight={} e2e p50={:.1f} p99={:.1f} max={:.1f} ms | match p50={:.1f} ms | queues{}",
+      elapsed_s, frames_offered.load(), frames_admitted.load(), decisions.load(), decisions_land.load(),
+      decisions_abort.load(), decisions_unknown.load(), frames_dropped.load(), deadline_aborts.load(),
+      late_results.load(), bad_frames.load(), in_flight.load(), e.p50_ms, e.p99_ms, e.max_ms,
+      stage(Stage::Match).p50_ms, q);
+}
+
+std::string LatencyMonitor::summary(double elapsed_s) const {
+  std::string out;
+  out += fmt::format("== lz summary: {:.2f} s, {} frames offered, {} admitted, {:.2f} decisions/s ==\n",
+                     elapsed_s, frames_offered.load(), frames_admitted.load(),
+                     elapsed_s > 0 ? static_cast<double>(decisions.load()) / elapsed_s : 0.0);
+  out += fmt::format("{:<10} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>6}\n", "node", "count", "mean", "p50",
+                     "p90", "p99", "max", "errors");
+  for (int i = 0; i < kStages; ++i) {
+    const auto s = series_[static_cast<size_t>(i)].summary();
+    out += fmt::format("{:<10} {:>7} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>6}\n",
+                       stageName(static_cast<Stage>(i)), s.count, s.mean_ms, s.p50_ms, s.p90_ms, s.p99_ms,
+                       s.max_ms, errors_[static_cast<size_t>(i)].load());
+  }
+  const auto e = endToEnd();
+  out += fmt::format("{:<10} {:>7} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f}  (capture -> decision, ms)\n",
+                     "e2e", e.count, e.mean_ms, e.p50_ms, e.p90_ms, e.p99_ms, e.max_ms);
+  out += fmt::format(
+      "decisions {} (LAND {}, ABORT {}, UNKNOWN {}); deadline aborts {}; stale heartbeats {}; late results "
+      "dropped {}\n",
+      decisions.load(), decisions_land.load(), decisions_abort.load(), decisions_unknown.load(),
+      deadline_aborts.load(), stale_aborts.load(), late_results.load());
+  out += fmt::format(
+      "frames dropped (superseded) {}; expired before admission {}; bad input frames {}; max in flight {}; IMU "
+      "samples {} (dropped {})\n",
+      frames_dropped.load(), frames_expired_waiting.load(), bad_frames.load(), max_in_flight_seen.load(),
+      imu_samples.load(), imu_dropped.load());
+  return out;
+}
+
+}  // namespace lz::pipeline

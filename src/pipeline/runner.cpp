@@ -1,0 +1,134 @@
+#include "lz/pipeline/runner.hpp"
+
+#include <fmt/format.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <thread>
+
+#include "lz/capture/euroc_source.hpp"
+#include "lz/capture/sim_source.hpp"
+#include "lz/core/time.hpp"
+#include "lz/io/calibration_io.hpp"
+#include "lz/pipeline/stereo_graph.hpp"
+
+namespace lz::pipeline {
+
+std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
+  const size_t max_frames = static_cast<size_t>(std::max(0, cfg.source.max_frames));
+  if (cfg.source.type == "euroc") {
+    return std::make_unique<capture::EurocSource>(cfg.source.path, cfg.calibration.path, max_frames);
+  }
+  return std::make_unique<capture::SimSource>(cfg.sim, max_frames);
+}
+
+PipelineRunner::PipelineRunner(const GraphConfig& cfg) : cfg_(cfg) {}
+
+RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& writer, std::ostream* log) {
+  const StereoCalibration calib = cfg_.calibration.path.empty() || cfg_.source.type == "euroc"
+                                      ? source.calibration()
+                                      : io::readStereoCalibration(cfg_.calibration.path);
+  const bool det = cfg_.runtime.deterministic;
+  const int64_t deadline_ns = det ? 0 : msToNs(cfg_.runtime.decision_deadline_ms);
+  DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, writer);
+  tbb::task_arena arena(det ? 1 : cfg_.runtime.threads);
+  std::unique_ptr<StereoGraph> graph;
+  arena.execute([&] { graph = std::make_unique<StereoGraph>(cfg_, calib, mon_, sink); });
+
+  RunResult result;
+  uint64_t seq = 0;
+  const int64_t t_start = steadyNowNs();
+  auto toFrame = [&](capture::SourceEvent& ev) {
+    StereoFrame f;
+    f.seq = seq++;
+    f.t_ns = steadyNowNs();
+    f.t_sensor_ns = ev.t_sensor_ns;
+    f.left = std::move(ev.left);
+    f.right = std::move(ev.right);
+    f.truth = ev.truth;
+    return f;
+  };
+
+  if (det) {
+    capture::SourceEvent ev;
+    while (source.next(ev)) {
+      arena.execute([&] {
+        if (ev.kind == capture::SourceEvent::Kind::Imu) {
+          graph->submitImu(ev.imu);
+        } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
+          graph->admission().offer(toFrame(ev));
+        } else {
+          mon_.bad_frames.fetch_add(1);
+          if (log) *log << "lz: skipped bad frame: " << ev.error << "\n";
+        }
+        graph->graph().wait_for_all();
+      });
+    }
+  } else {
+    sink.start();
+    std::atomic<bool> done{false};
+    std::mutex stats_mu;
+    std::condition_variable stats_cv;
+    std::thread stats;
+    if (log && cfg_.runtime.stats_period_ms > 0) {
+      stats = std::thread([&] {
+        std::unique_lock<std::mutex> lock(stats_mu);
+        while (!done.load()) {
+          stats_cv.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(cfg_.runtime.stats_period_ms * 1000)));
+          if (done.load()) break;
+          *log << mon_.liveLine(nsToS(steadyNowNs() - t_start)) << std::endl;
+        }
+      });
+    }
+    arena.execute([&] {
+      graph->reserveWait();
+      std::thread producer([&] {
+        capture::SourceEvent ev;
+        int64_t sensor0 = 0;
+        bool first = true;
+        const int64_t wall0 = steadyNowNs();
+        while (source.next(ev)) {
+          if (cfg_.source.realtime) {
+            if (first) {
+              sensor0 = ev.t_sensor_ns;
+              first = false;
+            }
+            const int64_t due = wall0 + static_cast<int64_t>(static_cast<double>(ev.t_sensor_ns - sensor0) /
+                                                             cfg_.source.rate_scale);
+            const int64_t now = steadyNowNs();
+            if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
+          } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
+            // As fast as possible: a file is not a camera, so wait for room instead of dropping.
+            while (graph->admission().inFlight() >= cfg_.runtime.max_in_flight) {
+              std::this_thread::sleep_for(std::chrono::microseconds(200));
+            }
+          }
+          if (ev.kind == capture::SourceEvent::Kind::Imu) {
+            graph->submitImu(ev.imu);
+          } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
+            graph->admission().offer(toFrame(ev));
+          } else {
+            mon_.bad_frames.fetch_add(1);
+            if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
+          }
+        }
+        graph->releaseWait();
+      });
+      graph->graph().wait_for_all();
+      producer.join();
+      graph->graph().wait_for_all();
+    });
+    done.store(true);
+    stats_cv.notify_all();
+    if (stats.joinable()) stats.join();
+    sink.stop();
+  }
+  arena.execute([&] { graph.reset(); });
+  result.elapsed_s = nsToS(steadyNowNs() - t_start);
+  result.summary = mon_.summary(result.elapsed_s);
+  return result;
+}
+
+}  // namespace lz::pipeline

@@ -1,0 +1,217 @@
+#include "lz/pipeline/stereo_graph.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
+
+#include "lz/core/geometry.hpp"
+#include "lz/core/time.hpp"
+#include "lz/fusion/fusion_rules.hpp"
+#include "lz/terrain/overlay.hpp"
+
+namespace lz::pipeline {
+namespace {
+
+using tbb::flow::continue_msg;
+using tbb::flow::serial;
+using tbb::flow::unlimited;
+
+FrameHeader headerOf(const StereoFrame& f) {
+  FrameHeader h;
+  h.seq = f.seq;
+  h.t_ns = f.t_ns;
+  h.t_sensor_ns = f.t_sensor_ns;
+  h.truth = f.truth;
+  return h;
+}
+
+/// Times a stage and turns any exception into a frame error. work(out) fills out; it is skipped
+/// when an earlier stage already failed on this frame.
+template <class Out, class Work>
+void runStage(LatencyMonitor& mon, Stage s, Out& out, Work&& work) {
+  const int64_t t0 = steadyNowNs();
+  mon.enter(s);
+  if (out.hdr.error.empty()) {
+    try {
+      work(out);
+    } catch (const std::exception& e) {
+      out.hdr.error = fmt::format("{}: {}", stageName(s), e.what());
+      mon.error(s);
+    }
+  }
+  mon.leave(s, nsToMs(steadyNowNs() - t0));
+}
+
+}  // namespace
+
+StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib, LatencyMonitor& mon,
+                         DecisionSink& sink)
+    : cfg_(cfg), mon_(mon), sink_(sink), madgwick_(cfg.imu.madgwick) {
+  rectifier_ = std::make_unique<stereo::Rectifier>(calib, cfg_.rectify);
+  matcher_ = stereo::makeMatcher(cfg_.matcher.matcher);
+  cloud_ = std::make_unique<stereo::CloudBuilder>(rectifier_->geometry(), cfg_.grid.cloud);
+  grid_ = std::make_unique<terrain::TerrainGrid>(cfg_.grid.grid);
+  if (!cfg_.outputs.overlay_dir.empty()) std::filesystem::create_directories(cfg_.outputs.overlay_dir);
+  build();
+}
+
+StereoGraph::~StereoGraph() { g_.wait_for_all(); }
+
+void StereoGraph::build() {
+  frame_in_ = std::make_unique<FrameIn>(g_, unlimited,
+                                        [](const continue_msg&, FrameIn::gateway_type&) {});
+  imu_in_ = std::make_unique<ImuIn>(g_, unlimited, [](const continue_msg&, ImuIn::gateway_type&) {});
+
+  rectify_ = std::make_unique<tbb::flow::function_node<StereoFrame, RectifiedMsg>>(
+      g_, unlimited, [this](const StereoFrame& f) {
+        RectifiedMsg m;
+        m.hdr = headerOf(f);
+        runStage(mon_, Stage::Rectify, m, [&](RectifiedMsg& out) {
+          if (!f.left || !f.right || f.left->empty() || f.right->empty()) throw std::runtime_error("empty image");
+          auto l = std::make_shared<cv::Mat>(), r = std::make_shared<cv::Mat>();
+          rectifier_->rectify(*f.left, *f.right, *l, *r);
+          out.left_rect = std::move(l);
+          out.right_rect = std::move(r);
+        });
+        return m;
+      });
+
+  match_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, DisparityMsg>>(
+      g_, serial, [this](const RectifiedMsg& in) {
+        DisparityMsg m;
+        m.hdr = in.hdr;
+        m.left_rect = in.left_rect;
+        runStage(mon_, Stage::Match, m, [&](DisparityMsg& out) {
+          out.disparity = std::make_shared<const stereo::Disparity>(matcher_->compute(*in.left_rect, *in.right_rect));
+          if (cfg_.matcher.inject_delay_ms > 0) {
+            std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(cfg_.matcher.inject_delay_ms * 1000)));
+          }
+        });
+        return m;
+      });
+
+  cloud_node_ = std::make_unique<tbb::flow::function_node<DisparityMsg, CloudMsg>>(
+      g_, unlimited, [this](const DisparityMsg& in) {
+        CloudMsg m;
+        m.hdr = in.hdr;
+        m.left_rect = in.left_rect;
+        runStage(mon_, Stage::Cloud, m, [&](CloudMsg& out) {
+          const auto q = attitude_.at(in.hdr.t_sensor_ns, msToNs(cfg_.imu.attitude_tolerance_ms));
+          if (!q) return;  // no attitude: the decision will be UNKNOWN
+          out.attitude_ok = true;
+          const Eigen::Matrix3d R_level_cam0 = levelFromWorldCam(q->toRotationMatrix());
+          out.R_level_rect = R_level_cam0 * rectifier_->geometry().R_cam0_rect();
+          out.cloud = std::make_shared<const terrain::PointCloud>(cloud_->build(*in.disparity, out.R_level_rect));
+        });
+        return m;
+      });
+
+  grid_node_ = std::make_unique<tbb::flow::function_node<CloudMsg, VerdictMsg>>(
+      g_, unlimited, [this](const CloudMsg& in) {
+        VerdictMsg m;
+        m.hdr = in.hdr;
+        m.left_rect = in.left_rect;
+        m.R_level_rect = in.R_level_rect;
+        m.attitude_ok = in.attitude_ok;
+        runStage(mon_, Stage::Grid, m, [&](VerdictMsg& out) {
+          if (!in.cloud) return;
+          out.median_depth_m = in.cloud->median_depth_m;
+          auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
+          out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(*grid, cfg_.footprint));
+          out.grid = std::move(grid);
+        });
+        return m;
+      });
+
+  decide_ = std::make_unique<tbb::flow::function_node<VerdictMsg, DecisionMsg>>(
+      g_, unlimited, [this](const VerdictMsg& in) {
+        DecisionMsg m;
+        m.hdr = in.hdr;
+        const int64_t t0 = steadyNowNs();
+        mon_.enter(Stage::Decide);
+        fusion::FusionInput fin;
+        fin.stereo = in.verdict.get();
+        fin.attitude_ok = in.attitude_ok;
+        fin.error = in.hdr.error;
+        const fusion::FusedDecision d = fusion::fuse(fin, cfg_.fusion);
+        m.decision = d.decision;
+        m.reason = d.reason;
+        if (in.verdict) {
+          m.slope_deg = in.verdict->worst_slope_deg;
+          m.roughness_m = in.verdict->worst_roughness_m;
+          m.coverage = in.verdict->min_coverage;
+        }
+        m.median_depth_m = in.median_depth_m;
+        mon_.leave(Stage::Decide, nsToMs(steadyNowNs() - t0));
+        return m;
+      });
+
+  sink_node_ = std::make_unique<tbb::flow::function_node<DecisionMsg, continue_msg>>(
+      g_, serial, [this](const DecisionMsg& in) {
+        const int64_t t0 = steadyNowNs();
+        mon_.enter(Stage::Sink);
+        sink_.complete(in);
+        admission_->release();
+        mon_.leave(Stage::Sink, nsToMs(steadyNowNs() - t0));
+        return continue_msg();
+      });
+
+  overlay_ = std::make_unique<tbb::flow::function_node<VerdictMsg, continue_msg, tbb::flow::rejecting>>(
+      g_, serial, [this](const VerdictMsg& in) {
+        if (cfg_.outputs.overlay_dir.empty() || !in.grid || !in.verdict || !in.left_rect) return continue_msg();
+        if (overlay_count_.fetch_add(1) % static_cast<uint64_t>(cfg_.outputs.overlay_every) != 0) {
+          return continue_msg();
+        }
+        const int64_t t0 = steadyNowNs();
+        mon_.enter(Stage::Overlay);
+        try {
+          const cv::Mat img = terrain::drawOverlay(*in.left_rect, *in.grid, *in.verdict, rectifier_->geometry().K,
+                                                   in.R_level_rect);
+          cv::imwrite(fmt::format("{}/overlay_{:06d}.png", cfg_.outputs.overlay_dir, in.hdr.seq), img);
+        } catch (const std::exception&) {
+          mon_.error(Stage::Overlay);
+        }
+        mon_.leave(Stage::Overlay, nsToMs(steadyNowNs() - t0));
+        return continue_msg();
+      });
+
+  imu_node_ = std::make_unique<tbb::flow::function_node<ImuSample, continue_msg>>(
+      g_, serial, [this](const ImuSample& s) {
+        const int64_t t0 = steadyNowNs();
+        mon_.enter(Stage::Imu);
+        if (madgwick_.update(s)) attitude_.push(s.t_ns, madgwick_.q_world_body());
+        imu_queued_.fetch_sub(1);
+        mon_.leave(Stage::Imu, nsToMs(steadyNowNs() - t0));
+        return continue_msg();
+      });
+
+  tbb::flow::make_edge(*frame_in_, *rectify_);
+  tbb::flow::make_edge(*rectify_, *match_);
+  tbb::flow::make_edge(*match_, *cloud_node_);
+  tbb::flow::make_edge(*cloud_node_, *grid_node_);
+  tbb::flow::make_edge(*grid_node_, *decide_);
+  if (!cfg_.outputs.overlay_dir.empty()) tbb::flow::make_edge(*grid_node_, *overlay_);
+  tbb::flow::make_edge(*decide_, *sink_node_);
+  tbb::flow::make_edge(*imu_in_, *imu_node_);
+
+  admission_ = std::make_unique<FrameAdmission>(cfg_.runtime.max_in_flight, sink_, mon_,
+                                                [this](const StereoFrame& f) { frame_in_->gateway().try_put(f); });
+}
+
+void StereoGraph::submitImu(const ImuSample& s) {
+  mon_.imu_samples.fetch_add(1);
+  if (imu_queued_.fetch_add(1) >= kImuQueueCap) {
+    imu_queued_.fetch_sub(1);
+    mon_.imu_dropped.fetch_add(1);
+    return;
+  }
+  imu_in_->gateway().try_put(s);
+}
+
+void StereoGraph::reserveWait() { frame_in_->gateway().reserve_wait(); }
+void StereoGraph::releaseWait() { frame_in_->gateway().release_wait(); }
+
+}  // namespace lz::pipeline

@@ -1,0 +1,318 @@
+#include "lz/sim/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "lz/core/error.hpp"
+
+namespace lz::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+uint64_t splitmix64(uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+void require(bool ok, const std::string& field, const std::string& expected) {
+  if (!ok) throw InputError("scene", "sim.scene." + field, expected);
+}
+
+/// Doubles a periodic tile with bicubic interpolation (wrap-around borders, so it stays periodic).
+cv::Mat upsample2Wrapped(const cv::Mat& src) {
+  constexpr int pad = 3;
+  cv::Mat padded, up;
+  cv::copyMakeBorder(src, padded, pad, pad, pad, pad, cv::BORDER_WRAP);
+  cv::resize(padded, up, cv::Size(padded.cols * 2, padded.rows * 2), 0, 0, cv::INTER_CUBIC);
+  return up(cv::Rect(2 * pad, 2 * pad, src.cols * 2, src.rows * 2)).clone();
+}
+
+/// Fractal noise tile of side n (power of two), periodic: white noise at base resolution, then for
+/// each octave upsample x2 and add fresh white noise with the next amplitude (coarse to fine).
+/// Normalised to zero mean, unit standard deviation.
+cv::Mat synthTile(int n, int base, const std::vector<double>& amps, uint64_t seed) {
+  cv::RNG rng(splitmix64(seed));
+  cv::Mat cur(base, base, CV_32F);
+  rng.fill(cur, cv::RNG::UNIFORM, -1.0, 1.0);
+  cur *= amps.at(0);
+  size_t octave = 1;
+  while (cur.cols < n) {
+    cur = upsample2Wrapped(cur);
+    cv::Mat noise(cur.size(), CV_32F);
+    rng.fill(noise, cv::RNG::UNIFORM, -1.0, 1.0);
+    cur += noise * amps.at(std::min(octave, amps.size() - 1));
+    ++octave;
+  }
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(cur, mean, stddev);
+  cur = (cur - mean[0]) / std::max(stddev[0], 1e-9);
+  return cur;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Texture tiles
+
+double HeightField::Tile::bilinear(int level, double x_m, double y_m) const {
+  // Level-0 texel i sits at x = i * texel_m; level-l texel j covers level-0 texels [j*2^l, (j+1)*2^l).
+  const double s = 1.0 / static_cast<double>(1 << level);  // exact power of two
+  const double u = (x_m * inv_texel + 0.5) * s - 0.5;
+  const double v = (y_m * inv_texel + 0.5) * s - 0.5;
+  const int nl = n >> level;
+  // floor without a libm call (|u|, |v| are far below 2^62).
+  int64_t iu = static_cast<int64_t>(u), iv = static_cast<int64_t>(v);
+  iu -= static_cast<double>(iu) > u;
+  iv -= static_cast<double>(iv) > v;
+  const double au = u - static_cast<double>(iu), av = v - static_cast<double>(iv);
+  const int64_t mask = nl - 1;
+  const int64_t u0 = iu & mask, u1 = (iu + 1) & mask;
+  const int64_t r0 = (iv & mask) * nl, r1 = ((iv + 1) & mask) * nl;
+  const float* d = levels[static_cast<size_t>(level)].data();
+  const double a = d[r0 + u0], b = d[r0 + u1];
+  const double c = d[r1 + u0], e = d[r1 + u1];
+  const double top = a + au * (b - a), bot = c + au * (e - c);
+  return top + av * (bot - top);
+}
+
+double HeightField::Tile::sample(double x_m, double y_m, double lod) const {
+  const int max_level = static_cast<int>(levels.size()) - 1;
+  if (!(lod > 0)) return bilinear(0, x_m, y_m);
+  if (lod >= max_level) return bilinear(max_level, x_m, y_m);
+  const int l = static_cast<int>(lod);
+  const double f = lod - l;
+  const double v0 = bilinear(l, x_m, y_m);
+  if (f < 1e-3) return v0;
+  const double v1 = bilinear(l + 1, x_m, y_m);
+  return v0 + f * (v1 - v0);
+}
+
+namespace {
+
+/// Builds a Tile-like pyramid from a level-0 CV_32F tile: each level is the 2x2 box average.
+std::vector<std::vector<float>> mipPyramid(const cv::Mat& level0, int min_side) {
+  std::vector<std::vector<float>> out;
+  cv::Mat cur = level0;
+  while (true) {
+    CV_Assert(cur.isContinuous() && cur.type() == CV_32F);
+    out.emplace_back(cur.ptr<float>(), cur.ptr<float>() + cur.total());
+    if (cur.cols / 2 < min_side) break;
+    cv::Mat half;
+    cv::resize(cur, half, cv::Size(cur.cols / 2, cur.rows / 2), 0, 0, cv::INTER_AREA);
+    cur = half;
+  }
+  return out;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Scene
+
+HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
+  const std::string& type = cfg_.type;
+  if (type != "flat" && type != "slope" && type != "steps" && type != "box" && type != "textureless") {
+    throw InputError("scene", "sim.scene.type", "one of flat|slope|steps|box|textureless");
+  }
+  require(std::isfinite(cfg_.slope_deg) && std::abs(cfg_.slope_deg) < 80.0, "slope_deg",
+          "a slope in (-80, 80) degrees");
+  require(std::isfinite(cfg_.ground_z_m), "ground_z_m", "a finite height");
+  require(cfg_.texture_contrast >= 0.0 && cfg_.texture_contrast <= 1.0, "texture_contrast",
+          "a value in [0, 1]");
+
+  const double s = cfg_.slope_deg * kPi / 180.0;
+  ground_slope_ = std::tan(s);
+  ground_n_ = Eigen::Vector3d(-std::sin(s), 0.0, std::cos(s));
+  ground_d_ = ground_n_.dot(Eigen::Vector3d(0, 0, cfg_.ground_z_m));
+
+  const double g0 = cfg_.ground_z_m;
+  if (type == "box") {
+    require(cfg_.box_size_x_m > 0 && cfg_.box_size_y_m > 0, "box_size_x_m",
+            "positive box footprint sizes");
+    require(cfg_.box_height_m > 0, "box_height_m", "a positive box height");
+    boxes_.push_back({-cfg_.box_size_x_m / 2, cfg_.box_size_x_m / 2, -cfg_.box_size_y_m / 2,
+                      cfg_.box_size_y_m / 2, g0 + cfg_.box_height_m});
+  } else if (type == "steps") {
+    require(cfg_.step_count >= 1, "step_count", ">= 1");
+    require(cfg_.step_run_m > 0, "step_run_m", "a positive tread depth");
+    require(cfg_.step_rise_m > 0, "step_rise_m", "a positive rise");
+    constexpr double half_width = 5.0;
+    const double x_start = -0.5 * cfg_.step_count * cfg_.step_run_m;
+    for (int k = 0; k < cfg_.step_count; ++k) {
+      const double x0 = x_start + k * cfg_.step_run_m;
+      boxes_.push_back({x0, x0 + cfg_.step_run_m, -half_width, half_width, g0 + k * cfg_.step_rise_m});
+    }
+  } else if (type == "textureless") {
+    require(cfg_.textureless_half_m > 0, "textureless_half_m", "a positive half side");
+  }
+  if (!boxes_.empty()) {
+    boxes_bound_ = boxes_.front();
+    for (const BoxPrimitive& b : boxes_) {
+      boxes_bound_.x0 = std::min(boxes_bound_.x0, b.x0);
+      boxes_bound_.x1 = std::max(boxes_bound_.x1, b.x1);
+      boxes_bound_.y0 = std::min(boxes_bound_.y0, b.y0);
+      boxes_bound_.y1 = std::max(boxes_bound_.y1, b.y1);
+      boxes_bound_.top_z = std::max(boxes_bound_.top_z, b.top_z);
+    }
+  }
+
+  // Texture: three wrapped fractal tiles with incommensurate periods.
+  //  macro  : 256^2 at 0.1 m  (25.6 m period)  - large brightness patches
+  //  coarse : 2048^2 at 5 mm  (10.24 m period) - 5 mm .. 1.3 m detail, mip-mapped
+  //  fine   : 1024^2 at 1 mm  (1.024 m period) - 1 mm .. 16 mm detail, faded out with distance
+  const uint64_t seed = splitmix64(cfg_.seed ^ 0x5EEDC0DE5EEDULL);
+  {
+    cv::Mat t = synthTile(256, 4, {1.0, 1.0, 0.8, 0.6, 0.5, 0.4, 0.3}, seed + 1);
+    tex_macro_.levels = mipPyramid(t, 256);
+    tex_macro_.n = 256;
+    tex_macro_.texel_m = 0.1;
+    tex_macro_.inv_texel = 1.0 / tex_macro_.texel_m;
+  }
+  {
+    cv::Mat t = synthTile(2048, 8, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9, 0.8}, seed + 2);
+    tex_coarse_.levels = mipPyramid(t, 16);
+    tex_coarse_.n = 2048;
+    tex_coarse_.texel_m = 0.005;
+    tex_coarse_.inv_texel = 1.0 / tex_coarse_.texel_m;
+  }
+  {
+    cv::Mat t = synthTile(1024, 64, {1.0, 1.0, 1.0, 0.9, 0.8}, seed + 3);
+    tex_fine_.levels = mipPyramid(t, 16);
+    tex_fine_.n = 1024;
+    tex_fine_.texel_m = 0.001;
+    tex_fine_.inv_texel = 1.0 / tex_fine_.texel_m;
+  }
+}
+
+double HeightField::height(double x, double y) const {
+  double z = groundZ(x);
+  for (const BoxPrimitive& b : boxes_) {
+    if (x >= b.x0 && x <= b.x1 && y >= b.y0 && y <= b.y1) z = std::max(z, b.top_z);
+  }
+  return z;
+}
+
+bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit,
+                            double max_t) const {
+  double best_t = kInf;
+  Eigen::Vector3d best_n = ground_n_;
+
+  // Half-space n.p <= d_: entered where n.(o + t dir) = d_ with n.dir < 0, from outside.
+  const double nd = ground_n_.dot(d);
+  const double no = ground_n_.dot(o) - ground_d_;
+  if (nd < 0 && no > 0) best_t = -no / nd;
+
+  if (!boxes_.empty()) {
+    const double inv_x = 1.0 / d.x(), inv_y = 1.0 / d.y();
+    // Slab test of the ray against an x-y rectangle extruded from -inf to top_z. Returns the entry t
+    // (> 0) and the entry axis (0 = x, 1 = y, 2 = top) or false.
+    auto slab = [&](const BoxPrimitive& b, double& t_enter, int& axis) {
+      double t0 = -kInf, t1 = kInf;
+      axis = -1;
+      // x slab
+      if (d.x() != 0) {
+        double ta = (b.x0 - o.x()) * inv_x, tb = (b.x1 - o.x()) * inv_x;
+        if (ta > tb) std::swap(ta, tb);
+        t0 = ta;
+        t1 = tb;
+        axis = 0;
+      } else if (o.x() < b.x0 || o.x() > b.x1) {
+        return false;
+      }
+      if (d.y() != 0) {
+        double ta = (b.y0 - o.y()) * inv_y, tb = (b.y1 - o.y()) * inv_y;
+        if (ta > tb) std::swap(ta, tb);
+        if (ta > t0) {
+          t0 = ta;
+          axis = 1;
+        }
+        t1 = std::min(t1, tb);
+      } else if (o.y() < b.y0 || o.y() > b.y1) {
+        return false;
+      }
+      // z slab (-inf, top_z]
+      if (d.z() != 0) {
+        const double tt = (b.top_z - o.z()) / d.z();
+        if (d.z() < 0) {
+          if (tt > t0) {
+            t0 = tt;
+            axis = 2;
+          }
+        } else {
+          t1 = std::min(t1, tt);
+        }
+      } else if (o.z() > b.top_z) {
+        return false;
+      }
+      if (t0 > t1 || t0 <= 0 || axis < 0) return false;
+      t_enter = t0;
+      return true;
+    };
+
+    double t_enter = 0;
+    int axis = -1;
+    if (boxes_.size() == 1 || slab(boxes_bound_, t_enter, axis) || [&] {
+          // The ray may start inside the bound (above lower boxes); then test the boxes anyway.
+          return o.x() >= boxes_bound_.x0 && o.x() <= boxes_bound_.x1 && o.y() >= boxes_bound_.y0 &&
+                 o.y() <= boxes_bound_.y1;
+        }()) {
+      for (const BoxPrimitive& b : boxes_) {
+        if (slab(b, t_enter, axis) && t_enter < best_t) {
+          best_t = t_enter;
+          if (axis == 0) {
+            best_n = Eigen::Vector3d(d.x() > 0 ? -1.0 : 1.0, 0, 0);
+          } else if (axis == 1) {
+            best_n = Eigen::Vector3d(0, d.y() > 0 ? -1.0 : 1.0, 0);
+          } else {
+            best_n = Eigen::Vector3d::UnitZ();
+          }
+        }
+      }
+    }
+  }
+
+  if (!(best_t <= max_t)) return false;
+  hit.t = best_t;
+  hit.point = o + best_t * d;
+  hit.normal = best_n;
+  return true;
+}
+
+bool HeightField::textureless(double x, double y) const {
+  return cfg_.type == "textureless" && std::abs(x) <= cfg_.textureless_half_m &&
+         std::abs(y) <= cfg_.textureless_half_m;
+}
+
+double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m) const {
+  const bool on_box = !boxes_.empty() && p.z() > groundZ(p.x()) + 1e-6;
+  if (!on_box && textureless(p.x(), p.y())) return 0.55;
+  // Texture coordinates: world x-y sheared by z, so vertical faces are textured too and box tops
+  // show a different part of the pattern than the ground next to them.
+  double u = p.x() + 0.8 * p.z();
+  double v = p.y() + 0.6 * p.z();
+  if (on_box) {
+    u += 3.7;
+    v += 1.3;
+  }
+  const double fp = std::max(footprint_m, 1e-5);
+  // Mip level where a texel is ~1.4 pixels: detail finer than a pixel is filtered out.
+  constexpr double kLodBias = 0.5;
+  const double lod_c = std::log2(fp / tex_coarse_.texel_m) + kLodBias;
+  const double lod_f = lod_c + std::log2(tex_coarse_.texel_m / tex_fine_.texel_m);
+  double n = tex_coarse_.sample(u, v, lod_c) + 0.5 * tex_macro_.bilinear(0, u, v);
+  const double w_fine = std::clamp(3.0 - lod_f, 0.0, 1.0);
+  if (w_fine > 0) n += 0.7 * w_fine * tex_fine_.sample(u, v, lod_f);
+  double a = 0.5 + 0.15 * cfg_.texture_contrast * n;
+  if (on_box) a *= 0.85;
+  return std::clamp(a, 0.02, 0.98);
+}
+
+}  // namespace lz::sim

@@ -1,0 +1,66 @@
+#include "lz/stereo/block_matcher.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "lz/core/error.hpp"
+
+namespace lz::stereo {
+
+namespace {
+
+void require(bool ok, const char* key, const std::string& expected) {
+  if (!ok) throw InputError("matcher", std::string("matcher.") + key, expected);
+}
+
+void validate(const MatcherConfig& c) {
+  require(c.num_disparities >= 16 && c.num_disparities <= 256 && c.num_disparities % 16 == 0, "num_disparities",
+          "a multiple of 16 in [16, 256]");
+  require(c.min_disparity >= 0 && c.min_disparity <= 256, "min_disparity", "an integer in [0, 256]");
+  require(c.block_size >= 5 && c.block_size <= 51 && c.block_size % 2 == 1, "block_size", "an odd integer in [5, 51]");
+  require(c.texture_threshold >= 0, "texture_threshold", "an integer >= 0");
+  require(c.uniqueness_ratio >= 0 && c.uniqueness_ratio <= 100, "uniqueness_ratio", "a percentage in [0, 100]");
+  require(c.speckle_window >= 0, "speckle_window", "an integer >= 0 (0 = off)");
+  require(c.speckle_range >= 0, "speckle_range", "an integer >= 0");
+  require(c.pre_filter_cap >= 1 && c.pre_filter_cap <= 63, "pre_filter_cap", "an integer in [1, 63]");
+  require(c.disp12_max_diff >= -1, "disp12_max_diff", "an integer >= -1 (-1 = off)");
+}
+
+}  // namespace
+
+BlockMatcher::BlockMatcher(const MatcherConfig& cfg) : cfg_(cfg) {
+  validate(cfg_);
+  bm_ = cv::StereoBM::create(cfg_.num_disparities, cfg_.block_size);
+  bm_->setMinDisparity(cfg_.min_disparity);
+  bm_->setTextureThreshold(cfg_.texture_threshold);
+  bm_->setUniquenessRatio(cfg_.uniqueness_ratio);
+  bm_->setSpeckleWindowSize(cfg_.speckle_window);
+  bm_->setSpeckleRange(cfg_.speckle_range);
+  bm_->setPreFilterCap(cfg_.pre_filter_cap);
+  bm_->setDisp12MaxDiff(cfg_.disp12_max_diff);
+}
+
+Disparity BlockMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
+  if (left.empty() || left.type() != CV_8UC1 || right.type() != CV_8UC1) {
+    throw InputError("frame", "type", "rectified 8-bit single-channel left and right images");
+  }
+  if (left.size() != right.size()) throw InputError("frame", "size", "left and right images of equal size");
+  if (left.cols < cfg_.block_size || left.rows < cfg_.block_size) {
+    throw InputError("frame", "size", "images at least matcher.block_size pixels wide and high");
+  }
+
+  bm_->compute(left, right, raw_);  // CV_16S, 4 fractional bits; reused between calls
+
+  // BM marks rejected pixels with (min_disparity - 1) * 16 and never outputs a smaller valid value.
+  const int invalid_raw = (cfg_.min_disparity - 1) * 16;
+  Disparity out;
+  raw_.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
+  cv::compare(raw_, cv::Scalar(invalid_raw), out.valid, cv::CMP_GT);
+  // The left band where the full search range does not fit in the right image cannot be matched;
+  // BM already rejects it, but make the contract explicit.
+  const int band = std::min(left.cols, cfg_.min_disparity + cfg_.num_disparities - 1);
+  if (band > 0) out.valid.colRange(0, band).setTo(0);
+  return out;
+}
+
+}  // namespace lz::stereo

@@ -1,0 +1,92 @@
+#include "lz/stereo/cloud_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "lz/core/error.hpp"
+
+namespace lz::stereo {
+
+CloudBuilder::CloudBuilder(const RectifiedGeometry& geom, const CloudConfig& cfg) : geom_(geom), cfg_(cfg) {
+  if (cfg_.pixel_stride < 1) throw InputError("cloud", "cloud.pixel_stride", "an integer >= 1");
+  if (!(cfg_.roi_half_m > 0) || !std::isfinite(cfg_.roi_half_m)) {
+    throw InputError("cloud", "cloud.roi_half_m", "a finite value > 0 (metres)");
+  }
+  if (!(cfg_.max_range_m > 0) || !std::isfinite(cfg_.max_range_m)) {
+    throw InputError("cloud", "cloud.max_range_m", "a finite value > 0 (metres)");
+  }
+  if (!(geom_.K(0, 0) > 0) || !std::isfinite(geom_.K(0, 0)) || !(geom_.baseline_m > 0) ||
+      !std::isfinite(geom_.baseline_m)) {
+    throw InputError("calibration", "rectified geometry", "focal length > 0 and baseline > 0");
+  }
+}
+
+terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matrix3d& R_level_rect) const {
+  if (disp.disp_px.type() != CV_32FC1 || disp.valid.type() != CV_8UC1 || disp.disp_px.size() != disp.valid.size()) {
+    throw InputError("disparity", "type", "CV_32F disparity and CV_8U mask of equal size");
+  }
+  if (disp.disp_px.size() != geom_.size) {
+    throw InputError("disparity", "size", "the rectified image size " + std::to_string(geom_.size.width) + "x" +
+                                              std::to_string(geom_.size.height));
+  }
+
+  const int s = cfg_.pixel_stride;
+  const double f = geom_.K(0, 0);  // fx == fy after rectification
+  terrain::PointCloud cloud;
+  cloud.expected_density_k = f * f / (static_cast<double>(s) * s);
+
+  const float inv_f = static_cast<float>(1.0 / f);
+  const float cx = static_cast<float>(geom_.K(0, 2));
+  const float cy = static_cast<float>(geom_.K(1, 2));
+  const float fb = static_cast<float>(f * geom_.baseline_m);
+  const float roi = static_cast<float>(cfg_.roi_half_m);
+  const float max_r2 = static_cast<float>(cfg_.max_range_m * cfg_.max_range_m);
+  // Range >= Z, so a disparity below fB / max_range can never be kept.
+  const float d_min = std::max(0.0f, static_cast<float>(f * geom_.baseline_m / cfg_.max_range_m));
+  const Eigen::Matrix3f R = R_level_rect.cast<float>();
+  const Eigen::Vector3f c0 = R.col(0), c1 = R.col(1), c2 = R.col(2);
+
+  const int rows = disp.disp_px.rows, cols = disp.disp_px.cols;
+  const size_t grid = static_cast<size_t>((rows + s - 1) / s) * static_cast<size_t>((cols + s - 1) / s);
+  // Branch-free inner loop: every grid pixel writes its candidate into slot n, and n only advances
+  // when the point is kept. Validity masks are noisy, so this beats a mispredicted branch per pixel.
+  cloud.points_level.resize(grid);
+  std::vector<float> depths(grid);
+  Eigen::Vector3f* out = cloud.points_level.data();
+  float* zout = depths.data();
+  size_t n = 0;
+
+  for (int v = 0; v < rows; v += s) {
+    const float* drow = disp.disp_px.ptr<float>(v);
+    const uchar* vrow = disp.valid.ptr<uchar>(v);
+    // Level-frame ray through (u, v) at unit depth: x_n * c0 + (y_n * c1 + c2).
+    const Eigen::Vector3f row_base = ((static_cast<float>(v) - cy) * inv_f) * c1 + c2;
+    for (int u = 0; u < cols; u += s) {
+      const float d = drow[u];
+      const bool ok_d = (vrow[u] != 0) & (d > d_min);  // also rejects NaN
+      const float Z = fb / (ok_d ? d : 1.0f);
+      const float xn = (static_cast<float>(u) - cx) * inv_f;
+      const Eigen::Vector3f p = Z * (xn * c0 + row_base);
+      const bool keep = ok_d & (std::abs(p.x()) <= roi) & (std::abs(p.y()) <= roi) & (p.squaredNorm() <= max_r2);
+      out[n] = p;
+      zout[n] = Z;
+      n += keep ? 1 : 0;
+    }
+  }
+  cloud.points_level.resize(n);
+  depths.resize(n);
+
+  if (!depths.empty()) {
+    const size_t n = depths.size();
+    const auto mid = depths.begin() + static_cast<std::ptrdiff_t>(n / 2);
+    std::nth_element(depths.begin(), mid, depths.end());
+    double median = *mid;
+    if (n % 2 == 0) median = 0.5 * (median + *std::max_element(depths.begin(), mid));
+    cloud.median_depth_m = median;
+  }
+  return cloud;
+}
+
+}  // namespace lz::stereo

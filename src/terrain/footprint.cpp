@@ -1,0 +1,147 @@
+#include "lz/terrain/footprint.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace lz::terrain {
+
+namespace {
+
+enum class Why { None, FewPoints, Coverage, Slope, Roughness };
+
+struct CellEval {
+  CellSafety safety = CellSafety::Unknown;
+  Why why = Why::None;
+  double coverage = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
+  double severity = 0;  // Unsafe: value / limit; Unknown: how far below the limit (higher = worse)
+};
+
+CellEval classify(const Cell& c, const FootprintConfig& cfg) {
+  CellEval e;
+  if (c.expected_points > 0) {
+    e.coverage = static_cast<double>(c.fit.count) / static_cast<double>(c.expected_points);
+  } else if (c.fit.count == 0) {
+    e.coverage = 0.0;
+  }
+  if (!c.fit.ok || c.fit.count < static_cast<size_t>(std::max(cfg.min_points_per_cell, 0))) {
+    e.safety = CellSafety::Unknown;
+    e.why = Why::FewPoints;
+    e.severity = 1.0 / (1.0 + static_cast<double>(c.fit.count));
+    return e;
+  }
+  if (c.expected_points > 0 && e.coverage < cfg.min_coverage) {
+    e.safety = CellSafety::Unknown;
+    e.why = Why::Coverage;
+    e.severity = cfg.min_coverage - e.coverage;
+    return e;
+  }
+  const double slope_ratio = cfg.max_slope_deg > 0 ? c.fit.slope_deg / cfg.max_slope_deg
+                                                   : std::numeric_limits<double>::infinity();
+  const double rough_ratio = cfg.max_roughness_m > 0 ? c.fit.roughness_m / cfg.max_roughness_m
+                                                     : std::numeric_limits<double>::infinity();
+  const bool steep = c.fit.slope_deg > cfg.max_slope_deg;
+  const bool rough = c.fit.roughness_m > cfg.max_roughness_m;
+  if (steep || rough) {
+    e.safety = CellSafety::Unsafe;
+    // Name the limit exceeded the most.
+    if (steep && (!rough || slope_ratio >= rough_ratio)) {
+      e.why = Why::Slope;
+      e.severity = slope_ratio;
+    } else {
+      e.why = Why::Roughness;
+      e.severity = rough_ratio;
+    }
+    return e;
+  }
+  e.safety = CellSafety::Safe;
+  return e;
+}
+
+std::string describe(const Cell& c, const CellEval& e, const FootprintConfig& cfg) {
+  switch (e.why) {
+    case Why::Slope:
+      return fmt::format("slope {:.1f} deg > {:.1f} in cell ({},{})", c.fit.slope_deg, cfg.max_slope_deg, c.ix, c.iy);
+    case Why::Roughness:
+      return fmt::format("roughness {:.3f} m > {:.3f} in cell ({},{})", c.fit.roughness_m, cfg.max_roughness_m, c.ix,
+                         c.iy);
+    case Why::FewPoints:
+      if (c.fit.count >= 3 && !c.fit.ok && c.fit.count >= static_cast<size_t>(std::max(cfg.min_points_per_cell, 0))) {
+        return fmt::format("degenerate points ({}) in cell ({},{})", c.fit.count, c.ix, c.iy);
+      }
+      return fmt::format("too few points ({} < {}) in cell ({},{})", c.fit.count, cfg.min_points_per_cell, c.ix, c.iy);
+    case Why::Coverage:
+      return fmt::format("coverage {:.2f} < {:.2f} in cell ({},{})", e.coverage, cfg.min_coverage, c.ix, c.iy);
+    case Why::None:
+      break;
+  }
+  return "ok";
+}
+
+}  // namespace
+
+StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg) {
+  StereoVerdict v;
+  const size_t n = grid.cells.size();
+  v.cells.assign(n, CellSafety::Unknown);
+  v.in_footprint.assign(n, false);
+  const double s = grid.config.cell_size_m;
+  const double half = 0.5 * cfg.size_m + 1e-9;
+
+  std::vector<CellEval> evals(n);
+  bool any_footprint = false;
+  double min_cov = std::numeric_limits<double>::infinity();
+  int worst_unsafe = -1, worst_unknown = -1;
+  for (size_t i = 0; i < n; ++i) {
+    const Cell& c = grid.cells[i];
+    evals[i] = classify(c, cfg);
+    v.cells[i] = evals[i].safety;
+    const double cx = c.x0_m + 0.5 * s, cy = c.y0_m + 0.5 * s;
+    const bool in = std::abs(cx) <= half && std::abs(cy) <= half;
+    v.in_footprint[i] = in;
+    if (!in) continue;
+    any_footprint = true;
+    if (c.fit.ok) {
+      v.worst_slope_deg = std::max(v.worst_slope_deg, c.fit.slope_deg);
+      v.worst_roughness_m = std::max(v.worst_roughness_m, c.fit.roughness_m);
+    }
+    if (std::isfinite(evals[i].coverage)) min_cov = std::min(min_cov, evals[i].coverage);
+    const CellEval& e = evals[i];
+    if (e.safety == CellSafety::Unsafe) {
+      if (worst_unsafe < 0 || e.severity > evals[static_cast<size_t>(worst_unsafe)].severity) {
+        worst_unsafe = static_cast<int>(i);
+      }
+    } else if (e.safety == CellSafety::Unknown) {
+      // Too few points is worse than low coverage; within a kind, the larger severity.
+      const auto rank = [](const CellEval& x) { return x.why == Why::FewPoints ? 1 : 0; };
+      if (worst_unknown < 0) {
+        worst_unknown = static_cast<int>(i);
+      } else {
+        const CellEval& w = evals[static_cast<size_t>(worst_unknown)];
+        if (rank(e) > rank(w) || (rank(e) == rank(w) && e.severity > w.severity)) worst_unknown = static_cast<int>(i);
+      }
+    }
+  }
+  v.min_coverage = std::isfinite(min_cov) ? min_cov : std::numeric_limits<double>::quiet_NaN();
+
+  if (!any_footprint) {
+    v.safety = CellSafety::Unknown;
+    v.reason = "no grid cell centre within the footprint";
+  } else if (worst_unsafe >= 0) {
+    const auto i = static_cast<size_t>(worst_unsafe);
+    v.safety = CellSafety::Unsafe;
+    v.reason = describe(grid.cells[i], evals[i], cfg);
+  } else if (worst_unknown >= 0) {
+    const auto i = static_cast<size_t>(worst_unknown);
+    v.safety = CellSafety::Unknown;
+    v.reason = describe(grid.cells[i], evals[i], cfg);
+  } else {
+    v.safety = CellSafety::Safe;
+    v.reason = "ok";
+  }
+  return v;
+}
+
+}  // namespace lz::terrain

@@ -1,0 +1,152 @@
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "lz/imu/attitude_buffer.hpp"
+
+namespace {
+
+double angleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
+  return Eigen::AngleAxisd(a * b.conjugate()).angle();
+}
+
+Eigen::Quaterniond aboutZ(double rad) { return Eigen::Quaterniond(Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ())); }
+
+TEST(AttitudeBuffer, EmptyHasNothing) {
+  const lz::imu::AttitudeBuffer buf(16);
+  EXPECT_FALSE(buf.at(0, 1'000'000'000).has_value());
+  EXPECT_FALSE(buf.at(123, 0).has_value());
+  EXPECT_EQ(buf.newestTimeNs(), 0);
+}
+
+TEST(AttitudeBuffer, SingleSampleToleranceAndTooOld) {
+  lz::imu::AttitudeBuffer buf(16);
+  const Eigen::Quaterniond q = aboutZ(0.4);
+  buf.push(1000, q);
+  EXPECT_EQ(buf.newestTimeNs(), 1000);
+  ASSERT_TRUE(buf.at(1000, 0).has_value());
+  EXPECT_LT(angleBetween(*buf.at(1000, 0), q), 1e-12);
+  ASSERT_TRUE(buf.at(1500, 500).has_value());
+  EXPECT_LT(angleBetween(*buf.at(1500, 500), q), 1e-12);
+  EXPECT_FALSE(buf.at(1501, 500).has_value());  // too new
+  EXPECT_FALSE(buf.at(999, 500).has_value());   // older than the oldest
+}
+
+TEST(AttitudeBuffer, SlerpsBetweenSamples) {
+  lz::imu::AttitudeBuffer buf(16);
+  buf.push(0, aboutZ(0.0));
+  buf.push(1000, aboutZ(0.2));
+  // The second sample stored with the opposite sign: still the short way round.
+  buf.push(2000, Eigen::Quaterniond(-aboutZ(0.6).coeffs()));
+  for (int64_t t : {0, 250, 500, 999, 1000, 1300, 1999}) {
+    const auto q = buf.at(t, 0);
+    ASSERT_TRUE(q.has_value()) << t;
+    const double expected = t <= 1000 ? 0.2 * t / 1000.0 : 0.2 + 0.4 * (t - 1000) / 1000.0;
+    EXPECT_LT(angleBetween(*q, aboutZ(expected)), 1e-9) << t;
+    EXPECT_NEAR(q->norm(), 1.0, 1e-12);
+  }
+  EXPECT_TRUE(buf.at(2000, 0).has_value());
+  EXPECT_FALSE(buf.at(2001, 0).has_value());
+  EXPECT_FALSE(buf.at(-1, 1'000'000).has_value());
+}
+
+TEST(AttitudeBuffer, RingForgetsTheOldestAndIgnoresNonIncreasingTime) {
+  const size_t cap = 8;
+  lz::imu::AttitudeBuffer buf(cap);
+  for (int k = 0; k < 20; ++k) buf.push(k * 100, aboutZ(0.01 * k));
+  // Samples 12..19 are stored.
+  EXPECT_FALSE(buf.at(11 * 100, 0).has_value());
+  EXPECT_FALSE(buf.at(11 * 100 + 50, 0).has_value());
+  ASSERT_TRUE(buf.at(12 * 100, 0).has_value());
+  EXPECT_LT(angleBetween(*buf.at(12 * 100, 0), aboutZ(0.12)), 1e-12);
+  ASSERT_TRUE(buf.at(15 * 100 + 50, 0).has_value());
+  EXPECT_LT(angleBetween(*buf.at(15 * 100 + 50, 0), aboutZ(0.155)), 1e-9);
+  buf.push(19 * 100, aboutZ(3.0));  // same time: ignored
+  buf.push(10, aboutZ(3.0));        // older: ignored
+  EXPECT_EQ(buf.newestTimeNs(), 19 * 100);
+  EXPECT_LT(angleBetween(*buf.at(19 * 100, 0), aboutZ(0.19)), 1e-12);
+}
+
+// One writer and two readers hammer a small ring (so the writer laps it constantly). Every returned
+// attitude must be unit-norm and match the writer's known function of time: either the exact value
+// (interpolated) or the newest sample within the tolerance.
+TEST(AttitudeBuffer, ConcurrentWriterAndReadersSeeConsistentAttitudes) {
+  const size_t cap = 32;
+  lz::imu::AttitudeBuffer buf(cap);
+  const int64_t period_ns = 1000;
+  const int64_t tol_ns = 3000;
+  const double rate = 2e3;  // rad per second of the writer's clock (2e-3 rad per sample)
+  const Eigen::Vector3d axis = Eigen::Vector3d(1, 2, 3).normalized();
+  const auto truth = [&](int64_t t_ns) {
+    return Eigen::Quaterniond(Eigen::AngleAxisd(rate * static_cast<double>(t_ns) * 1e-9, axis));
+  };
+  const int samples = 300000;
+  std::atomic<bool> done{false};
+
+  struct Stats {
+    long calls = 0, hits = 0, bad_norm = 0, bad_value = 0, bad_null = 0;
+  };
+  std::vector<Stats> stats(2);
+  auto reader = [&](int id) {
+    std::mt19937_64 rng(static_cast<uint64_t>(id) + 11);
+    Stats& st = stats[static_cast<size_t>(id)];
+    while (!done.load(std::memory_order_acquire)) {
+      const int64_t newest = buf.newestTimeNs();
+      if (newest == 0) continue;
+      // Queries from a bit older than the ring holds to beyond the tolerance.
+      std::uniform_int_distribution<int64_t> d(newest - static_cast<int64_t>(cap + 8) * period_ns,
+                                               newest + 2 * tol_ns);
+      const int64_t t = d(rng);
+      const auto q = buf.at(t, tol_ns);
+      ++st.calls;
+      if (!q) {
+        // Never "no attitude" for a time the reader knows was covered and is fresh enough...
+        // unless the writer lapped the ring meanwhile: only flag queries that cannot be too old.
+        if (t >= newest - 4 * period_ns && t <= newest + tol_ns && t >= period_ns) {
+          // The ring holds cap samples; 4 samples back needs the writer to lap cap - 4 samples
+          // during this one call. Count it; the assertion below tolerates rare preemption.
+          ++st.bad_null;
+        }
+        continue;
+      }
+      ++st.hits;
+      if (std::abs(q->norm() - 1.0) > 1e-9) ++st.bad_norm;
+      // Interpolated: equals truth(t). Newest within tolerance: at most rate * tol away.
+      const double err = angleBetween(*q, truth(t));
+      if (err > rate * static_cast<double>(tol_ns) * 1e-9 + 1e-9) ++st.bad_value;
+    }
+  };
+
+  std::thread r0(reader, 0), r1(reader, 1);
+  std::thread w([&] {
+    for (int k = 1; k <= samples; ++k) buf.push(k * period_ns, truth(k * period_ns));
+    done.store(true, std::memory_order_release);
+  });
+  w.join();
+  r0.join();
+  r1.join();
+
+  for (const Stats& st : stats) {
+    EXPECT_GT(st.calls, 100);
+    EXPECT_GT(st.hits, st.calls / 2);
+    EXPECT_EQ(st.bad_norm, 0);
+    EXPECT_EQ(st.bad_value, 0);
+    EXPECT_LE(st.bad_null, st.calls / 100 + 5);
+  }
+  // After the writer stops, everything in the ring reads back exactly.
+  const int64_t newest = buf.newestTimeNs();
+  EXPECT_EQ(newest, samples * period_ns);
+  for (int64_t t = newest - static_cast<int64_t>(cap - 1) * period_ns; t <= newest; t += period_ns / 4) {
+    const auto q = buf.at(t, 0);
+    ASSERT_TRUE(q.has_value()) << t;
+    EXPECT_LT(angleBetween(*q, truth(t)), 1e-9);
+  }
+  EXPECT_FALSE(buf.at(newest - static_cast<int64_t>(cap) * period_ns, 0).has_value());
+}
+
+}  // namespace

@@ -1,0 +1,134 @@
+// Bad graph files: each kind is rejected with the file and the key named, by the loader and by the
+// lz-pipeline binary (exit code 2).
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "lz/core/error.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using lz::test::graphFrom;
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    graphFrom(yaml);
+  } catch (const lz::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
+  const auto cfg = graphFrom("{}");
+  EXPECT_EQ(cfg.source.type, "sim");
+  EXPECT_EQ(cfg.matcher.matcher.type, "bm");
+  for (const char* g : {"sim-descent.yaml", "euroc-replay.yaml", "sim-descent-720p-64.yaml"}) {
+    const std::string path = std::string(LZ_SOURCE_DIR) + "/graphs/" + g;
+    EXPECT_NO_THROW(lz::pipeline::loadGraphConfig(path)) << path;
+  }
+  const auto c = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-720p-64.yaml");
+  EXPECT_EQ(c.matcher.matcher.num_disparities, 64);
+  EXPECT_DOUBLE_EQ(c.sim.trajectory.end_alt_m, 1.5);
+}
+
+TEST(GraphConfig, ValuesAreApplied) {
+  const auto cfg = graphFrom("matcher: {num_disparities: 64, block_size: 11}\nruntime: {decision_deadline_ms: 80}\n"
+                             "sim: {scene: {type: box}}");
+  EXPECT_EQ(cfg.matcher.matcher.num_disparities, 64);
+  EXPECT_EQ(cfg.matcher.matcher.block_size, 11);
+  EXPECT_DOUBLE_EQ(cfg.runtime.decision_deadline_ms, 80);
+  EXPECT_EQ(cfg.sim.scene.type, "box");
+  // Derived: the simulator's truth uses the footprint limits.
+  EXPECT_DOUBLE_EQ(cfg.sim.footprint.max_slope_deg, cfg.footprint.max_slope_deg);
+}
+
+TEST(GraphConfig, OverridesLayerOnTop) {
+  const auto cfg = graphFrom("matcher: {num_disparities: 64}", {"matcher.num_disparities=128", "sim.scene.type=steps"});
+  EXPECT_EQ(cfg.matcher.matcher.num_disparities, 128);
+  EXPECT_EQ(cfg.sim.scene.type, "steps");
+  EXPECT_THROW(graphFrom("{}", {"matcher.nope=1"}), lz::InputError);
+}
+
+TEST(GraphConfig, UnknownKeyNamesFileAndKeyPath) {
+  const std::string e = errorOf("matcher:\n  num_disparitys: 64\n");
+  EXPECT_NE(e.find("test.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("matcher.num_disparitys"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key"), std::string::npos) << e;
+  const std::string top = errorOf("matchr: {}\n");
+  EXPECT_NE(top.find("matchr"), std::string::npos) << top;
+}
+
+TEST(GraphConfig, WrongTypeNamesKeyAndExpectation) {
+  const std::string e = errorOf("runtime: {decision_deadline_ms: soon}");
+  EXPECT_NE(e.find("runtime.decision_deadline_ms"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number"), std::string::npos) << e;
+  const std::string b = errorOf("rectify: {parallel_lr: maybe}");
+  EXPECT_NE(b.find("rectify.parallel_lr"), std::string::npos) << b;
+  const std::string m = errorOf("matcher: [1, 2]");
+  EXPECT_NE(m.find("matcher"), std::string::npos) << m;
+  const std::string s = errorOf("sim: {scene: {type: lava}}");
+  EXPECT_NE(s.find("sim.scene.type"), std::string::npos) << s;
+  EXPECT_NE(s.find("flat"), std::string::npos) << s;
+}
+
+TEST(GraphConfig, OutOfRangeNamesKeyAndRange) {
+  const std::string e = errorOf("matcher: {num_disparities: 1000}");
+  EXPECT_NE(e.find("matcher.num_disparities"), std::string::npos) << e;
+  EXPECT_NE(e.find("[16, 256]"), std::string::npos) << e;
+  EXPECT_NE(errorOf("matcher: {num_disparities: 70}").find("multiple of 16"), std::string::npos);
+  EXPECT_NE(errorOf("matcher: {block_size: 16}").find("odd"), std::string::npos);
+  EXPECT_NE(errorOf("footprint: {max_slope_deg: -3}").find("footprint.max_slope_deg"), std::string::npos);
+  EXPECT_NE(errorOf("runtime: {max_in_flight: 0}").find("runtime.max_in_flight"), std::string::npos);
+}
+
+TEST(GraphConfig, MalformedYamlNamesLine) {
+  const std::string e = errorOf("matcher:\n  num_disparities: [64\n");
+  EXPECT_NE(e.find("test.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("line"), std::string::npos) << e;
+}
+
+TEST(GraphConfig, PrintListsEveryKeyAndReloads) {
+  auto cfg = graphFrom("matcher: {num_disparities: 48}");
+  std::ostringstream os;
+  lz::pipeline::printGraphConfig(cfg, os);
+  const std::string text = os.str();
+  EXPECT_NE(text.find("num_disparities: 48"), std::string::npos);
+  EXPECT_NE(text.find("decision_deadline_ms"), std::string::npos);
+  // The printed config is itself a valid graph file with the same values.
+  const auto again = graphFrom(text);
+  EXPECT_EQ(again.matcher.matcher.num_disparities, 48);
+}
+
+// The binary: exit code 2 and a message naming the file and key, for each kind of bad file.
+TEST(GraphConfig, BinaryExitsTwoOnBadGraphFiles) {
+  lz::test::TempDir dir("badgraph");
+  struct Case {
+    std::string yaml, must_contain;
+  };
+  const std::vector<Case> cases = {
+      {"matcher: {bogus: 1}\n", "matcher.bogus"},
+      {"runtime: {threads: many}\n", "runtime.threads"},
+      {"footprint: {max_roughness_m: 99}\n", "footprint.max_roughness_m"},
+      {"source: {type: sim}\ncalibration: {path: no_such_calib.yaml}\n", "no_such_calib.yaml"},
+      {"source: {type: euroc, path: /nonexistent/lz}\n", "/nonexistent/lz"},
+  };
+  int i = 0;
+  for (const auto& c : cases) {
+    const auto path = dir.path / ("bad" + std::to_string(i++) + ".yaml");
+    std::ofstream(path) << c.yaml;
+    std::string out;
+    const int rc = lz::test::runCommand(lz::test::binary("lz-pipeline") + " -q --frames 2 --graph " + path.string(), out);
+    EXPECT_EQ(rc, 2) << c.yaml << "\n" << out;
+    EXPECT_NE(out.find(path.filename().string()), std::string::npos) << out;
+    EXPECT_NE(out.find(c.must_contain), std::string::npos) << out;
+  }
+  std::string out;
+  EXPECT_EQ(lz::test::runCommand(lz::test::binary("lz-pipeline") + " --help", out), 0);
+  for (const char* flag : {"--graph", "--frames", "--overlay-dir", "--threads", "--deterministic"}) {
+    EXPECT_NE(out.find(flag), std::string::npos) << flag;
+  }
+}
+
+}  // namespace

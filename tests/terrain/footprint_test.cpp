@@ -1,0 +1,165 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "lz/terrain/footprint.hpp"
+#include "lz/terrain/terrain_grid.hpp"
+#include "terrain/terrain_test_util.hpp"
+
+namespace {
+
+using lz::terrain::CellSafety;
+using lz::terrain::evaluateFootprint;
+using lz::terrain::FootprintConfig;
+using lz::terrain::GridConfig;
+using lz::terrain::GridResult;
+using lz::terrain::PointCloud;
+using lz::terrain::StereoVerdict;
+using lz::terrain::TerrainGrid;
+using lz::terrain::test::makeCloud;
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kDensity = 1600;  // points per m^2: 400 per 0.5 m cell
+
+StereoVerdict evaluate(const PointCloud& cloud, const FootprintConfig& fc = {}, GridResult* grid_out = nullptr) {
+  const GridResult g = TerrainGrid(GridConfig{}).evaluate(cloud);
+  if (grid_out) *grid_out = g;
+  return evaluateFootprint(g, fc);
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+TEST(Footprint, FootprintIsTheCellsWhoseCentresAreWithinHalfTheSize) {
+  GridResult g;
+  const StereoVerdict v = evaluate(makeCloud([](double, double) { return -3.0; }, kDensity, 0.01, 1), {}, &g);
+  ASSERT_EQ(v.in_footprint.size(), g.cells.size());
+  ASSERT_EQ(v.cells.size(), g.cells.size());
+  int n_in = 0;
+  for (size_t i = 0; i < g.cells.size(); ++i) {
+    const auto& c = g.cells[i];
+    const double cx = c.x0_m + 0.25, cy = c.y0_m + 0.25;
+    EXPECT_EQ(v.in_footprint[i], std::abs(cx) < 0.5 && std::abs(cy) < 0.5);
+    n_in += v.in_footprint[i] ? 1 : 0;
+  }
+  EXPECT_EQ(n_in, 4);
+  EXPECT_TRUE(v.in_footprint[static_cast<size_t>(2 * 6 + 2)] && v.in_footprint[static_cast<size_t>(3 * 6 + 3)]);
+
+  // A 2 m footprint covers the 4 x 4 cells in the middle.
+  FootprintConfig big;
+  big.size_m = 2.0;
+  const StereoVerdict vb = evaluateFootprint(g, big);
+  int n_big = 0;
+  for (bool b : vb.in_footprint) n_big += b ? 1 : 0;
+  EXPECT_EQ(n_big, 16);
+}
+
+TEST(Footprint, FlatGroundIsSafe) {
+  const StereoVerdict v = evaluate(makeCloud([](double, double) { return -3.0; }, kDensity, 0.01, 2));
+  EXPECT_EQ(v.safety, CellSafety::Safe) << v.reason;
+  EXPECT_EQ(v.reason, "ok");
+  EXPECT_LT(v.worst_slope_deg, 3.0);
+  EXPECT_GT(v.worst_roughness_m, 0.007);
+  EXPECT_LT(v.worst_roughness_m, 0.013);
+  for (CellSafety c : v.cells) EXPECT_EQ(c, CellSafety::Safe);
+}
+
+TEST(Footprint, TwentyDegreePlaneIsUnsafeAndTheSlopeIsNamed) {
+  const double t = std::tan(20.0 * kDeg);
+  const StereoVerdict v = evaluate(makeCloud([&](double x, double y) { return -3.0 + t * (0.8 * x + 0.6 * y); },
+                                             kDensity, 0.01, 3));
+  EXPECT_EQ(v.safety, CellSafety::Unsafe);
+  EXPECT_NEAR(v.worst_slope_deg, 20.0, 0.5);
+  EXPECT_TRUE(contains(v.reason, "slope")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "> 10.0")) << v.reason;
+  const double named = std::stod(v.reason.substr(v.reason.find("slope ") + 6));
+  EXPECT_NEAR(named, 20.0, 0.5) << v.reason;
+  for (CellSafety c : v.cells) EXPECT_EQ(c, CellSafety::Unsafe);
+
+  // With a looser limit the same ground is safe.
+  FootprintConfig loose;
+  loose.max_slope_deg = 25.0;
+  EXPECT_EQ(evaluate(makeCloud([&](double x, double y) { return -3.0 + t * (0.8 * x + 0.6 * y); }, kDensity, 0.01, 3),
+                     loose)
+                .safety,
+            CellSafety::Safe);
+}
+
+TEST(Footprint, BoxBumpInOneFootprintCellIsUnsafe) {
+  // A 0.3 m high, 0.2 m wide box centred in footprint cell (3,2): x in [0, 0.5], y in [-0.5, 0].
+  const auto height = [](double x, double y) {
+    const bool on_box = std::abs(x - 0.25) < 0.1 && std::abs(y + 0.25) < 0.1;
+    return on_box ? -2.7 : -3.0;
+  };
+  GridResult g;
+  const StereoVerdict v = evaluate(makeCloud(height, kDensity, 0.01, 4), {}, &g);
+  EXPECT_EQ(v.safety, CellSafety::Unsafe);
+  EXPECT_TRUE(contains(v.reason, "cell (3,2)")) << v.reason;
+  EXPECT_GT(v.worst_roughness_m, 0.05);
+  for (size_t i = 0; i < v.cells.size(); ++i) {
+    const bool box_cell = g.cells[i].ix == 3 && g.cells[i].iy == 2;
+    EXPECT_EQ(v.cells[i], box_cell ? CellSafety::Unsafe : CellSafety::Safe) << g.cells[i].ix << "," << g.cells[i].iy;
+  }
+}
+
+TEST(Footprint, UnsafeCellOutsideTheFootprintDoesNotDecide) {
+  // A 20-degree ramp only in the outer ring of cells.
+  const double t = std::tan(20.0 * kDeg);
+  const auto height = [&](double x, double y) { return x > 1.0 ? -3.0 + t * (x - 1.0) : -3.0 + 0 * y; };
+  GridResult g;
+  const StereoVerdict v = evaluate(makeCloud(height, kDensity, 0.01, 5), {}, &g);
+  EXPECT_EQ(v.safety, CellSafety::Safe) << v.reason;
+  EXPECT_LT(v.worst_slope_deg, 3.0);
+  EXPECT_EQ(v.cells[static_cast<size_t>(2 * 6 + 5)], CellSafety::Unsafe);
+  EXPECT_FALSE(v.in_footprint[static_cast<size_t>(2 * 6 + 5)]);
+}
+
+TEST(Footprint, EmptyFootprintCellIsUnknown) {
+  const auto keep = [](double x, double y) { return !(x < 0 && x > -0.5 && y > 0 && y < 0.5); };  // cell (2,3)
+  const StereoVerdict v =
+      evaluate(makeCloud([](double, double) { return -3.0; }, kDensity, 0.01, 6, 1.5, keep));
+  EXPECT_EQ(v.safety, CellSafety::Unknown);
+  EXPECT_TRUE(contains(v.reason, "too few points")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "cell (2,3)")) << v.reason;
+  EXPECT_EQ(v.cells[static_cast<size_t>(3 * 6 + 2)], CellSafety::Unknown);
+  EXPECT_EQ(v.min_coverage, 0.0);  // a cell without points has no coverage
+}
+
+TEST(Footprint, UnsafeWinsOverUnknown) {
+  const double t = std::tan(20.0 * kDeg);
+  const auto height = [&](double x, double) { return -3.0 + t * x; };
+  const auto keep = [](double x, double y) { return !(x < 0 && x > -0.5 && y > 0 && y < 0.5); };
+  const StereoVerdict v = evaluate(makeCloud(height, kDensity, 0.01, 7, 1.5, keep));
+  EXPECT_EQ(v.safety, CellSafety::Unsafe) << v.reason;
+}
+
+TEST(Footprint, SparseCloudIsUnknownByCoverage) {
+  const double depth = 3.0;
+  PointCloud cloud = makeCloud([&](double, double) { return -depth; }, kDensity, 0.01, 8);
+  // A full map would give 10x more points than we have.
+  cloud.expected_density_k = 10.0 * kDensity * depth * depth;
+  const StereoVerdict v = evaluate(cloud);
+  EXPECT_EQ(v.safety, CellSafety::Unknown);
+  EXPECT_TRUE(contains(v.reason, "coverage")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "< 0.30")) << v.reason;
+  EXPECT_NEAR(v.min_coverage, 0.1, 0.03);
+
+  // At a full density the same ground is safe with coverage ~1.
+  cloud.expected_density_k = kDensity * depth * depth;
+  const StereoVerdict full = evaluate(cloud);
+  EXPECT_EQ(full.safety, CellSafety::Safe) << full.reason;
+  EXPECT_GT(full.min_coverage, 0.8);
+  EXPECT_LT(full.min_coverage, 1.2);
+}
+
+TEST(Footprint, FewPointsBelowTheMinimumIsUnknown) {
+  // 200 points per m^2 = 50 per cell on average; require 80.
+  FootprintConfig fc;
+  fc.min_points_per_cell = 80;
+  const StereoVerdict v = evaluate(makeCloud([](double, double) { return -3.0; }, 200, 0.01, 9), fc);
+  EXPECT_EQ(v.safety, CellSafety::Unknown);
+  EXPECT_TRUE(contains(v.reason, "< 80")) << v.reason;
+  EXPECT_TRUE(std::isnan(v.min_coverage));  // density unknown
+}
+
+}  // namespace
