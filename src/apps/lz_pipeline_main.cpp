@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     lz::pipeline::PipelineRunner runner(cfg);
     const auto result = runner.run(
         *source, [](const lz::pipeline::DecisionRecord& r) { std::cout << lz::pipeline::toJsonLine(r) << '\n'; },
-        quiet ? nullptr : &std::cerr);
+        &std::cerr);
     std::cout.flush();
     std::cerr << result.summary;
     return 0;

@@ -12,13 +12,15 @@ void AttitudeBuffer::push(int64_t t_ns, const Eigen::Quaterniond& q_world_body) 
   const Eigen::Quaterniond q = q_world_body.normalized();
   Slot& s = slots_[k % slots_.size()];
   const uint64_t v = s.version.load(std::memory_order_relaxed);
+  // Seqlock without fences (TSan models no fences): the data stores are releases, so a reader that
+  // sees any new datum also sees the odd version in its re-check; the final even version is a
+  // release of the data.
   s.version.store(v + 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);  // the odd version is visible before the data
-  s.t_ns.store(t_ns, std::memory_order_relaxed);
-  s.q[0].store(q.w(), std::memory_order_relaxed);
-  s.q[1].store(q.x(), std::memory_order_relaxed);
-  s.q[2].store(q.y(), std::memory_order_relaxed);
-  s.q[3].store(q.z(), std::memory_order_relaxed);
+  s.t_ns.store(t_ns, std::memory_order_release);
+  s.q[0].store(q.w(), std::memory_order_release);
+  s.q[1].store(q.x(), std::memory_order_release);
+  s.q[2].store(q.y(), std::memory_order_release);
+  s.q[3].store(q.z(), std::memory_order_release);
   s.version.store(v + 2, std::memory_order_release);
   last_pushed_t_ns_ = t_ns;
   count_.store(k + 1, std::memory_order_release);
@@ -30,12 +32,12 @@ bool AttitudeBuffer::read(uint64_t k, int64_t& t, Eigen::Quaterniond& q) const {
   const uint64_t expected = 2 * (k / cap + 1);
   const uint64_t v1 = s.version.load(std::memory_order_acquire);
   if (v1 != expected) return false;  // overwritten by a newer lap, or being overwritten
-  t = s.t_ns.load(std::memory_order_relaxed);
-  const double w = s.q[0].load(std::memory_order_relaxed);
-  const double x = s.q[1].load(std::memory_order_relaxed);
-  const double y = s.q[2].load(std::memory_order_relaxed);
-  const double z = s.q[3].load(std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_acquire);  // the data loads complete before the re-check
+  // Acquire loads: the re-check below cannot move before them (x86: plain loads).
+  t = s.t_ns.load(std::memory_order_acquire);
+  const double w = s.q[0].load(std::memory_order_acquire);
+  const double x = s.q[1].load(std::memory_order_acquire);
+  const double y = s.q[2].load(std::memory_order_acquire);
+  const double z = s.q[3].load(std::memory_order_acquire);
   const uint64_t v2 = s.version.load(std::memory_order_relaxed);
   if (v2 != expected) return false;
   q = Eigen::Quaterniond(w, x, y, z);

@@ -28,7 +28,7 @@ std::string toJsonLine(const DecisionRecord& r) {
   j["slope_deg"] = num(round3(r.slope_deg));
   j["roughness_m"] = num(std::isfinite(r.roughness_m) ? std::round(r.roughness_m * 1e5) / 1e5 : r.roughness_m);
   j["coverage"] = num(round3(r.coverage));
-  j["depth_m"] = num(round3(r.median_depth_m));
+  j["height_m"] = num(round3(r.height_m));
   if (std::isfinite(r.truth.altitude_m)) j["gt_altitude_m"] = round3(r.truth.altitude_m);
   if (r.truth.footprint_safe >= 0) j["gt_safe"] = r.truth.footprint_safe == 1;
   return j.dump();
@@ -80,7 +80,7 @@ bool DecisionSink::complete(const DecisionMsg& msg) {
   r.slope_deg = msg.slope_deg;
   r.roughness_m = msg.roughness_m;
   r.coverage = msg.coverage;
-  r.median_depth_m = msg.median_depth_m;
+  r.height_m = msg.height_m;
   r.truth = msg.hdr.truth;
   flushLocked();
   return true;

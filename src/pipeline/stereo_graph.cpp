@@ -118,9 +118,9 @@ void StereoGraph::build() {
         m.attitude_ok = in.attitude_ok;
         runStage(mon_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
-          out.median_depth_m = in.cloud->median_depth_m;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
           out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(*grid, cfg_.footprint));
+          out.height_m = out.verdict->height_m;
           out.grid = std::move(grid);
         });
         return m;
@@ -144,7 +144,7 @@ void StereoGraph::build() {
           m.roughness_m = in.verdict->worst_roughness_m;
           m.coverage = in.verdict->min_coverage;
         }
-        m.median_depth_m = in.median_depth_m;
+        m.height_m = in.height_m;
         mon_.leave(Stage::Decide, nsToMs(steadyNowNs() - t0));
         return m;
       });

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -20,6 +21,19 @@ uint64_t splitmix64(uint64_t x) {
   x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
   x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
   return x ^ (x >> 31);
+}
+
+/// log2 for positive normal doubles, to ~1e-5 (texture level-of-detail only; avoids a libm call).
+double fastLog2(double x) {
+  uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  const int e = static_cast<int>((bits >> 52) & 0x7FF) - 1023;
+  bits = (bits & 0x000FFFFFFFFFFFFFULL) | 0x3FF0000000000000ULL;
+  double m;  // mantissa in [1, 2)
+  std::memcpy(&m, &bits, sizeof m);
+  const double s = (m - 1.0) / (m + 1.0), s2 = s * s;  // ln m = 2 atanh(s), s in [0, 1/3)
+  const double ln_m = 2.0 * s * (1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9)))));
+  return e + ln_m * 1.4426950408889634;
 }
 
 void require(bool ok, const std::string& field, const std::string& expected) {
@@ -62,57 +76,58 @@ cv::Mat synthTile(int n, int base, const std::vector<double>& amps, uint64_t see
 // ---------------------------------------------------------------------------------------------
 // Texture tiles
 
-double HeightField::Tile::bilinear(int level, double x_m, double y_m) const {
-  // Level-0 texel i sits at x = i * texel_m; level-l texel j covers level-0 texels [j*2^l, (j+1)*2^l).
-  const double s = 1.0 / static_cast<double>(1 << level);  // exact power of two
-  const double u = (x_m * inv_texel + 0.5) * s - 0.5;
-  const double v = (y_m * inv_texel + 0.5) * s - 0.5;
-  const int nl = n >> level;
-  // floor without a libm call (|u|, |v| are far below 2^62).
-  int64_t iu = static_cast<int64_t>(u), iv = static_cast<int64_t>(v);
-  iu -= static_cast<double>(iu) > u;
-  iv -= static_cast<double>(iv) > v;
-  const double au = u - static_cast<double>(iu), av = v - static_cast<double>(iv);
-  const int64_t mask = nl - 1;
-  const int64_t u0 = iu & mask, u1 = (iu + 1) & mask;
-  const int64_t r0 = (iv & mask) * nl, r1 = ((iv + 1) & mask) * nl;
-  const float* d = levels[static_cast<size_t>(level)].data();
-  const double a = d[r0 + u0], b = d[r0 + u1];
-  const double c = d[r1 + u0], e = d[r1 + u1];
-  const double top = a + au * (b - a), bot = c + au * (e - c);
-  return top + av * (bot - top);
-}
-
-double HeightField::Tile::sample(double x_m, double y_m, double lod) const {
-  const int max_level = static_cast<int>(levels.size()) - 1;
-  if (!(lod > 0)) return bilinear(0, x_m, y_m);
-  if (lod >= max_level) return bilinear(max_level, x_m, y_m);
-  const int l = static_cast<int>(lod);
-  const double f = lod - l;
-  const double v0 = bilinear(l, x_m, y_m);
-  if (f < 1e-3) return v0;
-  const double v1 = bilinear(l + 1, x_m, y_m);
-  return v0 + f * (v1 - v0);
-}
-
-namespace {
-
-/// Builds a Tile-like pyramid from a level-0 CV_32F tile: each level is the 2x2 box average.
-std::vector<std::vector<float>> mipPyramid(const cv::Mat& level0, int min_side) {
-  std::vector<std::vector<float>> out;
-  cv::Mat cur = level0;
+void HeightField::Tile::init(const float* level0, int side, double texel, int min_side) {
+  n = side;
+  log2n = 0;
+  while ((1 << log2n) < n) ++log2n;
+  CV_Assert((1 << log2n) == n && min_side >= 1);
+  texel_m = texel;
+  inv_texel = 1.0 / texel;
+  data.clear();
+  offset.clear();
+  cv::Mat cur(n, n, CV_32F, const_cast<float*>(level0));
   while (true) {
-    CV_Assert(cur.isContinuous() && cur.type() == CV_32F);
-    out.emplace_back(cur.ptr<float>(), cur.ptr<float>() + cur.total());
+    CV_Assert(cur.isContinuous());
+    offset.push_back(data.size());
+    data.insert(data.end(), cur.ptr<float>(), cur.ptr<float>() + cur.total());
     if (cur.cols / 2 < min_side) break;
-    cv::Mat half;
+    cv::Mat half;  // exact 2x2 box averages: stays periodic
     cv::resize(cur, half, cv::Size(cur.cols / 2, cur.rows / 2), 0, 0, cv::INTER_AREA);
     cur = half;
   }
-  return out;
+  max_level = static_cast<int>(offset.size()) - 1;
 }
 
-}  // namespace
+[[gnu::always_inline]] inline double HeightField::Tile::fetch(int level, double u, double v) const {
+  // floor without a libm call (|u|, |v| are far below 2^31 texels).
+  int iu = static_cast<int>(u), iv = static_cast<int>(v);
+  iu -= static_cast<double>(iu) > u;
+  iv -= static_cast<double>(iv) > v;
+  const float au = static_cast<float>(u - iu), av = static_cast<float>(v - iv);
+  const int shift = log2n - level;
+  const unsigned mask = (1u << shift) - 1u;
+  const unsigned u0 = static_cast<unsigned>(iu) & mask, u1 = static_cast<unsigned>(iu + 1) & mask;
+  const unsigned r0 = (static_cast<unsigned>(iv) & mask) << shift;
+  const unsigned r1 = (static_cast<unsigned>(iv + 1) & mask) << shift;
+  const float* d = data.data() + offset[static_cast<size_t>(level)];
+  const float a = d[r0 + u0], b = d[r0 + u1], c = d[r1 + u0], e = d[r1 + u1];
+  const float top = a + au * (b - a), bot = c + au * (e - c);
+  return top + av * (bot - top);
+}
+
+[[gnu::always_inline]] inline double HeightField::Tile::sample(double x_m, double y_m, double lod) const {
+  // Level-0 texel i sits at x = i * texel_m; level-l texel j covers level-0 texels [j*2^l, (j+1)*2^l),
+  // so u_l = (u_0 + 0.5) / 2^l - 0.5 and u_{l+1} = u_l / 2 - 0.25.
+  const double u0 = x_m * inv_texel, v0 = y_m * inv_texel;
+  if (!(lod > 0)) return fetch(0, u0, v0);
+  const int l = lod >= max_level ? max_level : static_cast<int>(lod);
+  const double s = 1.0 / static_cast<double>(1 << l);
+  const double ul = (u0 + 0.5) * s - 0.5, vl = (v0 + 0.5) * s - 0.5;
+  const double a = fetch(l, ul, vl);
+  const double f = lod - l;
+  if (l == max_level || f < 1e-3) return a;
+  return a + f * (fetch(l + 1, 0.5 * ul - 0.25, 0.5 * vl - 0.25) - a);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Scene
@@ -164,31 +179,24 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
     }
   }
 
+  is_textureless_ = type == "textureless";
   // Texture: three wrapped fractal tiles with incommensurate periods.
   //  macro  : 256^2 at 0.1 m  (25.6 m period)  - large brightness patches
   //  coarse : 2048^2 at 5 mm  (10.24 m period) - 5 mm .. 1.3 m detail, mip-mapped
   //  fine   : 1024^2 at 1 mm  (1.024 m period) - 1 mm .. 16 mm detail, faded out with distance
   const uint64_t seed = splitmix64(cfg_.seed ^ 0x5EEDC0DE5EEDULL);
   {
-    cv::Mat t = synthTile(256, 4, {1.0, 1.0, 0.8, 0.6, 0.5, 0.4, 0.3}, seed + 1);
-    tex_macro_.levels = mipPyramid(t, 256);
-    tex_macro_.n = 256;
-    tex_macro_.texel_m = 0.1;
-    tex_macro_.inv_texel = 1.0 / tex_macro_.texel_m;
+    const cv::Mat t = synthTile(256, 4, {1.0, 1.0, 0.8, 0.6, 0.5, 0.4, 0.3}, seed + 1);
+    tex_macro_.init(t.ptr<float>(), 256, 0.1, 256);
   }
   {
-    cv::Mat t = synthTile(2048, 8, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9, 0.8}, seed + 2);
-    tex_coarse_.levels = mipPyramid(t, 16);
-    tex_coarse_.n = 2048;
-    tex_coarse_.texel_m = 0.005;
-    tex_coarse_.inv_texel = 1.0 / tex_coarse_.texel_m;
+    const cv::Mat t = synthTile(2048, 8, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9, 0.8}, seed + 2);
+    tex_coarse_.init(t.ptr<float>(), 2048, 0.005, 16);
   }
   {
-    cv::Mat t = synthTile(1024, 64, {1.0, 1.0, 1.0, 0.9, 0.8}, seed + 3);
-    tex_fine_.levels = mipPyramid(t, 16);
-    tex_fine_.n = 1024;
-    tex_fine_.texel_m = 0.001;
-    tex_fine_.inv_texel = 1.0 / tex_fine_.texel_m;
+    const cv::Mat t = synthTile(1024, 64, {1.0, 1.0, 1.0, 0.9, 0.8}, seed + 3);
+    tex_fine_.init(t.ptr<float>(), 1024, 0.001, 16);
+    fine_lod_offset_ = std::log2(tex_coarse_.texel_m / tex_fine_.texel_m);
   }
 }
 
@@ -287,7 +295,7 @@ bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
 }
 
 bool HeightField::textureless(double x, double y) const {
-  return cfg_.type == "textureless" && std::abs(x) <= cfg_.textureless_half_m &&
+  return is_textureless_ && std::abs(x) <= cfg_.textureless_half_m &&
          std::abs(y) <= cfg_.textureless_half_m;
 }
 
@@ -305,10 +313,11 @@ double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m) const {
   const double fp = std::max(footprint_m, 1e-5);
   // Mip level where a texel is ~1.4 pixels: detail finer than a pixel is filtered out.
   constexpr double kLodBias = 0.5;
-  const double lod_c = std::log2(fp / tex_coarse_.texel_m) + kLodBias;
-  const double lod_f = lod_c + std::log2(tex_coarse_.texel_m / tex_fine_.texel_m);
-  double n = tex_coarse_.sample(u, v, lod_c) + 0.5 * tex_macro_.bilinear(0, u, v);
-  const double w_fine = std::clamp(3.0 - lod_f, 0.0, 1.0);
+  const double lod_c = fastLog2(fp * tex_coarse_.inv_texel) + kLodBias;
+  const double lod_f = lod_c + fine_lod_offset_;
+  double n = tex_coarse_.sample(u, v, lod_c) + 0.5 * tex_macro_.sample(u, v, 0.0);
+  // The 1 mm layer fades out between 2 and 4 mm footprints (lod_f 1.5 .. 2.5).
+  const double w_fine = std::clamp(2.5 - lod_f, 0.0, 1.0);
   if (w_fine > 0) n += 0.7 * w_fine * tex_fine_.sample(u, v, lod_f);
   double a = 0.5 + 0.15 * cfg_.texture_contrast * n;
   if (on_box) a *= 0.85;

@@ -45,16 +45,22 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
   const float max_r2 = static_cast<float>(cfg_.max_range_m * cfg_.max_range_m);
   // Range >= Z, so a disparity below fB / max_range can never be kept.
   const float d_min = std::max(0.0f, static_cast<float>(f * geom_.baseline_m / cfg_.max_range_m));
+  const float d_clamp = std::max(d_min, 1e-6f);
   const Eigen::Matrix3f R = R_level_rect.cast<float>();
   const Eigen::Vector3f c0 = R.col(0), c1 = R.col(1), c2 = R.col(2);
 
   const int rows = disp.disp_px.rows, cols = disp.disp_px.cols;
   const size_t grid = static_cast<size_t>((rows + s - 1) / s) * static_cast<size_t>((cols + s - 1) / s);
-  // Branch-free inner loop: every grid pixel writes its candidate into slot n, and n only advances
-  // when the point is kept. Validity masks are noisy, so this beats a mispredicted branch per pixel.
-  cloud.points_level.resize(grid);
-  std::vector<float> depths(grid);
-  Eigen::Vector3f* out = cloud.points_level.data();
+  // Branch-free inner loop: every grid pixel writes its candidate into slot n of a per-thread scratch
+  // buffer, and n only advances when the point is kept. Validity masks are noisy (BM rejects single
+  // pixels), so this beats a mispredicted branch per pixel; the divide is clamped instead of skipped
+  // for the same reason. The scratch is reused across calls (no page faults on a fresh grid-sized
+  // buffer every frame); the result is copied out at its exact size.
+  thread_local std::vector<Eigen::Vector3f> pts_scratch;
+  thread_local std::vector<float> depths;
+  if (pts_scratch.size() < grid) pts_scratch.resize(grid);
+  if (depths.size() < grid) depths.resize(grid);
+  Eigen::Vector3f* out = pts_scratch.data();
   float* zout = depths.data();
   size_t n = 0;
 
@@ -65,8 +71,8 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
     const Eigen::Vector3f row_base = ((static_cast<float>(v) - cy) * inv_f) * c1 + c2;
     for (int u = 0; u < cols; u += s) {
       const float d = drow[u];
-      const bool ok_d = (vrow[u] != 0) & (d > d_min);  // also rejects NaN
-      const float Z = fb / (ok_d ? d : 1.0f);
+      const bool ok_d = (vrow[u] != 0) & (d > d_min);   // also rejects NaN
+      const float Z = fb / std::max(d_clamp, d);        // std::max(c, NaN) = c: never divides by NaN/0
       const float xn = (static_cast<float>(u) - cx) * inv_f;
       const Eigen::Vector3f p = Z * (xn * c0 + row_base);
       const bool keep = ok_d & (std::abs(p.x()) <= roi) & (std::abs(p.y()) <= roi) & (p.squaredNorm() <= max_r2);
@@ -75,15 +81,13 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
       n += keep ? 1 : 0;
     }
   }
-  cloud.points_level.resize(n);
-  depths.resize(n);
+  cloud.points_level.assign(out, out + n);
 
-  if (!depths.empty()) {
-    const size_t n = depths.size();
-    const auto mid = depths.begin() + static_cast<std::ptrdiff_t>(n / 2);
-    std::nth_element(depths.begin(), mid, depths.end());
+  if (n > 0) {
+    float* const mid = zout + n / 2;
+    std::nth_element(zout, mid, zout + n);
     double median = *mid;
-    if (n % 2 == 0) median = 0.5 * (median + *std::max_element(depths.begin(), mid));
+    if (n % 2 == 0) median = 0.5 * (median + *std::max_element(zout, mid));  // lower middle
     cloud.median_depth_m = median;
   }
   return cloud;

@@ -68,10 +68,11 @@ std::string describe(const Cell& c, const CellEval& e, const FootprintConfig& cf
       return fmt::format("roughness {:.3f} m > {:.3f} in cell ({},{})", c.fit.roughness_m, cfg.max_roughness_m, c.ix,
                          c.iy);
     case Why::FewPoints:
-      if (c.fit.count >= 3 && !c.fit.ok && c.fit.count >= static_cast<size_t>(std::max(cfg.min_points_per_cell, 0))) {
-        return fmt::format("degenerate points ({}) in cell ({},{})", c.fit.count, c.ix, c.iy);
+      if (c.fit.count >= 3 && c.fit.count >= static_cast<size_t>(std::max(cfg.min_points_per_cell, 0))) {
+        return fmt::format("degenerate points ({}, no plane) in cell ({},{})", c.fit.count, c.ix, c.iy);
       }
-      return fmt::format("too few points ({} < {}) in cell ({},{})", c.fit.count, cfg.min_points_per_cell, c.ix, c.iy);
+      return fmt::format("too few points ({} < {}) in cell ({},{})", c.fit.count, std::max(cfg.min_points_per_cell, 3),
+                         c.ix, c.iy);
     case Why::Coverage:
       return fmt::format("coverage {:.2f} < {:.2f} in cell ({},{})", e.coverage, cfg.min_coverage, c.ix, c.iy);
     case Why::None:
@@ -94,6 +95,7 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
   bool any_footprint = false;
   double min_cov = std::numeric_limits<double>::infinity();
   int worst_unsafe = -1, worst_unknown = -1;
+  double height_sum = 0, height_n = 0;
   for (size_t i = 0; i < n; ++i) {
     const Cell& c = grid.cells[i];
     evals[i] = classify(c, cfg);
@@ -104,6 +106,8 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
     if (!in) continue;
     any_footprint = true;
     if (c.fit.ok) {
+      height_sum += -c.fit.mean_z_m * static_cast<double>(c.fit.count);
+      height_n += static_cast<double>(c.fit.count);
       v.worst_slope_deg = std::max(v.worst_slope_deg, c.fit.slope_deg);
       v.worst_roughness_m = std::max(v.worst_roughness_m, c.fit.roughness_m);
     }
@@ -125,6 +129,7 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
     }
   }
   v.min_coverage = std::isfinite(min_cov) ? min_cov : std::numeric_limits<double>::quiet_NaN();
+  v.height_m = height_n > 0 ? height_sum / height_n : std::numeric_limits<double>::quiet_NaN();
 
   if (!any_footprint) {
     v.safety = CellSafety::Unknown;

@@ -1,7 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <iostream>
+
 #include <Eigen/Geometry>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <thread>
@@ -85,7 +88,7 @@ TEST(AttitudeBuffer, ConcurrentWriterAndReadersSeeConsistentAttitudes) {
   const auto truth = [&](int64_t t_ns) {
     return Eigen::Quaterniond(Eigen::AngleAxisd(rate * static_cast<double>(t_ns) * 1e-9, axis));
   };
-  const int samples = 300000;
+  const int samples = 200000;
   std::atomic<bool> done{false};
 
   struct Stats {
@@ -98,10 +101,13 @@ TEST(AttitudeBuffer, ConcurrentWriterAndReadersSeeConsistentAttitudes) {
     while (!done.load(std::memory_order_acquire)) {
       const int64_t newest = buf.newestTimeNs();
       if (newest == 0) continue;
-      // Queries from a bit older than the ring holds to beyond the tolerance.
-      std::uniform_int_distribution<int64_t> d(newest - static_cast<int64_t>(cap + 8) * period_ns,
-                                               newest + 2 * tol_ns);
-      const int64_t t = d(rng);
+      // Half the queries go to the oldest slots (the ones being overwritten, where a torn read
+      // would show), the rest from a bit older than the ring holds to beyond the tolerance.
+      const int64_t oldest = newest - static_cast<int64_t>(cap - 1) * period_ns;
+      std::uniform_int_distribution<int64_t> d_old(oldest - period_ns, oldest + 2 * period_ns);
+      std::uniform_int_distribution<int64_t> d_all(newest - static_cast<int64_t>(cap + 8) * period_ns,
+                                                   newest + 2 * tol_ns);
+      const int64_t t = (st.calls % 2) ? d_old(rng) : d_all(rng);
       const auto q = buf.at(t, tol_ns);
       ++st.calls;
       if (!q) {
@@ -123,8 +129,13 @@ TEST(AttitudeBuffer, ConcurrentWriterAndReadersSeeConsistentAttitudes) {
   };
 
   std::thread r0(reader, 0), r1(reader, 1);
+  int64_t last_k = 0;
   std::thread w([&] {
-    for (int k = 1; k <= samples; ++k) buf.push(k * period_ns, truth(k * period_ns));
+    // Runs for a fixed wall time (at least `samples` pushes) so the readers overlap it.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(400);
+    int64_t k = 1;
+    for (; k <= samples || std::chrono::steady_clock::now() < until; ++k) buf.push(k * period_ns, truth(k * period_ns));
+    last_k = k - 1;
     done.store(true, std::memory_order_release);
   });
   w.join();
@@ -132,6 +143,8 @@ TEST(AttitudeBuffer, ConcurrentWriterAndReadersSeeConsistentAttitudes) {
   r1.join();
 
   for (const Stats& st : stats) {
+    std::cout << "[ info ] reader: " << st.calls << " calls, " << st.hits << " hits, " << st.bad_null
+              << " unexpected nullopt\n";
     EXPECT_GT(st.calls, 100);
     EXPECT_GT(st.hits, st.calls / 2);
     EXPECT_EQ(st.bad_norm, 0);
@@ -140,7 +153,7 @@ TEST(AttitudeBuffer, ConcurrentWriterAndReadersSeeConsistentAttitudes) {
   }
   // After the writer stops, everything in the ring reads back exactly.
   const int64_t newest = buf.newestTimeNs();
-  EXPECT_EQ(newest, samples * period_ns);
+  EXPECT_EQ(newest, last_k * period_ns);
   for (int64_t t = newest - static_cast<int64_t>(cap - 1) * period_ns; t <= newest; t += period_ns / 4) {
     const auto q = buf.at(t, 0);
     ASSERT_TRUE(q.has_value()) << t;

@@ -218,7 +218,6 @@ TEST(CalibrationIo, RejectsBadFilesNamingFileAndField) {
       ADD_FAILURE() << c.name << " was accepted";
     } catch (const lz::InputError& e) {
       const std::string msg = e.what();
-      if (std::getenv("LZ_PRINT")) std::printf("%s\n", msg.c_str());
       EXPECT_EQ(e.file(), p.string());
       EXPECT_EQ(e.field(), c.field) << msg;
       EXPECT_NE(msg.find(file), std::string::npos) << msg;
@@ -289,7 +288,6 @@ TEST(CalibrationIo, RejectsOpenCvSampleFilesNamingMissingField) {
     } catch (const lz::InputError& e) {
       EXPECT_EQ(e.file(), p.string());
       EXPECT_EQ(e.field(), "K1") << e.what();
-      if (std::getenv("LZ_PRINT")) std::printf("%s\n", e.what());
       EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
     }
   }

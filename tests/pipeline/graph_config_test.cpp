@@ -24,9 +24,21 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   const auto cfg = graphFrom("{}");
   EXPECT_EQ(cfg.source.type, "sim");
   EXPECT_EQ(cfg.matcher.matcher.type, "bm");
-  for (const char* g : {"sim-descent.yaml", "euroc-replay.yaml", "sim-descent-720p-64.yaml"}) {
+  for (const char* g : {"sim-descent.yaml", "sim-descent-720p-64.yaml"}) {
     const std::string path = std::string(LZ_SOURCE_DIR) + "/graphs/" + g;
     EXPECT_NO_THROW(lz::pipeline::loadGraphConfig(path)) << path;
+  }
+  // The replay graph points at lz-sim's output folder, which must exist.
+  const std::string replay = std::string(LZ_SOURCE_DIR) + "/graphs/euroc-replay.yaml";
+  lz::test::TempDir dir("replaygraph");
+  const auto r = lz::pipeline::loadGraphConfig(replay, {"source.path=" + dir.path.string()});
+  EXPECT_EQ(r.source.type, "euroc");
+  EXPECT_EQ(r.source.path, dir.path.string());
+  try {
+    lz::pipeline::loadGraphConfig(replay, {"source.path=/nonexistent/lz-sim-out"});
+    ADD_FAILURE() << "a missing replay folder must be rejected";
+  } catch (const lz::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("source.path"), std::string::npos) << e.what();
   }
   const auto c = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-720p-64.yaml");
   EXPECT_EQ(c.matcher.matcher.num_disparities, 64);

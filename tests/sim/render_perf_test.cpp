@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -42,12 +43,16 @@ TEST_P(RenderPerf, TimesA1280x720Pair) {
   p.p_world_body = Eigen::Vector3d(0, 0, 3.0);
   cv::Mat l, r;
   renderer.render(p, 1, l, r);  // warm-up
-  const int reps = 5;
-  t0 = Clock::now();
-  const double c0 = cpuMs();
-  for (int i = 0; i < reps; ++i) renderer.render(p, static_cast<uint64_t>(i), l, r);
-  const double t_render = msSince(t0) / reps;
-  const double cpu_render = (cpuMs() - c0) / reps;
+  const int reps = std::getenv("LZ_SIM_REPS") ? std::atoi(std::getenv("LZ_SIM_REPS")) : 5;
+  // Best of reps: the machine is shared, the minimum is the least disturbed measurement.
+  double t_render = 1e30, cpu_render = 1e30;
+  for (int i = 0; i < reps; ++i) {
+    t0 = Clock::now();
+    const double c0 = cpuMs();
+    renderer.render(p, static_cast<uint64_t>(i), l, r);
+    t_render = std::min(t_render, msSince(t0));
+    cpu_render = std::min(cpu_render, cpuMs() - c0);
+  }
   std::printf("%s: HeightField %.1f ms, ray tables %.1f ms, render pair %.1f ms wall, %.1f ms CPU (%dx%d)\n",
               sc.type.c_str(), t_world, t_rays, t_render, cpu_render, calib.image_size.width, calib.image_size.height);
   if (std::getenv("LZ_SIM_DUMP")) {

@@ -223,8 +223,10 @@ TEST(BlockMatcher, AloeBad4AndDensity) {
               "density %.1f%% (matchable region), %.1f%% (all known-truth pixels); %.1f ms (median of 5)\n",
               left.cols, left.rows, gt_max, cfg.num_disparities, cfg.block_size, 100 * bad4_valid, 100 * bad4_all,
               100 * density, 100.0 * valid_full / known_full, ms[ms.size() / 2]);
-  EXPECT_LT(bad4_valid, 0.15);
-  EXPECT_GT(density, 0.40);
+  // Measured with Debian 12's OpenCV 4.6: 1.5% / 29.9% / 71.2%. Bounds leave ~3x / ~1.3x / ~0.85x margin.
+  EXPECT_LT(bad4_valid, 0.05);
+  EXPECT_LT(bad4_all, 0.40);
+  EXPECT_GT(density, 0.60);
 }
 
 TEST(BlockMatcher, Timing1280x720) {

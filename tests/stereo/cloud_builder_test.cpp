@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <string>
 #include <opencv2/imgproc.hpp>
 #include <utility>
@@ -192,15 +193,21 @@ TEST(CloudBuilder, Timing1280x720) {
       cfg.pixel_stride = stride;
       cfg.roi_half_m = 1.5;
       const CloudBuilder b(g, cfg);
+      // Thread CPU time: build() is single-threaded, and the shared cores are busy with other builds.
+      auto cpuMs = [] {
+        timespec t{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+        return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+      };
       std::vector<double> ms;
       size_t n = 0;
       for (int i = 0; i < 30; ++i) {
-        const auto t0 = std::chrono::steady_clock::now();
+        const double t0 = cpuMs();
         n = b.build(disp, downLooking()).points_level.size();
-        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        ms.push_back(cpuMs() - t0);
       }
       std::sort(ms.begin(), ms.end());
-      std::printf("[timing] cloud 1280x720 stride %d, 50%% valid (%s): %.3f ms median, %.3f ms min, %zu points\n",
+      std::printf("[timing] cloud 1280x720 stride %d, 50%% valid (%s): %.3f ms CPU median, %.3f ms min, %zu points\n",
                   stride, name, ms[ms.size() / 2], ms[0], n);
       EXPECT_GT(n, 0u);
     }

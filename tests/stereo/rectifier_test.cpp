@@ -228,21 +228,23 @@ TEST(Rectifier, ParallelAndSequentialAgreeAndTiming) {
   par.rectify(inplace_l, inplace_r, inplace_l, inplace_r);
   EXPECT_EQ(cv::norm(inplace_l, l1, cv::NORM_INF), 0);
 
-  auto timeMs = [&](const Rectifier& r) {
-    std::vector<double> t;
-    for (int i = 0; i < 60; ++i) {
-      const auto t0 = std::chrono::steady_clock::now();
-      r.rectify(left, right, l1, r1);
-      t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
-    std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
-    return t[t.size() / 2];
+  // Interleave the two so load from other processes on the shared cores hits both alike.
+  auto once = [&](const Rectifier& r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r.rectify(left, right, l1, r1);
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   };
-  timeMs(seq);
-  const double ms_seq = timeMs(seq), ms_par = timeMs(par);
-  const double ms_seq2 = timeMs(seq), ms_par2 = timeMs(par);
-  std::printf("[timing] rectify 1280x720 pair: sequential %.2f / %.2f ms, parallel_lr %.2f / %.2f ms (median of 60)\n",
-              ms_seq, ms_seq2, ms_par, ms_par2);
+  std::vector<double> ts, tp;
+  for (int i = 0; i < 10; ++i) once(seq), once(par);
+  for (int i = 0; i < 150; ++i) {
+    ts.push_back(once(seq));
+    tp.push_back(once(par));
+  }
+  std::sort(ts.begin(), ts.end());
+  std::sort(tp.begin(), tp.end());
+  std::printf("[timing] rectify 1280x720 pair (%d OpenCV threads): sequential %.2f ms median / %.2f min, "
+              "parallel_lr %.2f ms median / %.2f min (150 interleaved runs)\n",
+              cv::getNumThreads(), ts[ts.size() / 2], ts[0], tp[tp.size() / 2], tp[0]);
 }
 
 // ---- Real data: Debian's opencv-doc stereo chessboards (9x6 inner corners, 640x480) ----

@@ -95,6 +95,7 @@ TEST(Footprint, BoxBumpInOneFootprintCellIsUnsafe) {
   const StereoVerdict v = evaluate(makeCloud(height, kDensity, 0.01, 4), {}, &g);
   EXPECT_EQ(v.safety, CellSafety::Unsafe);
   EXPECT_TRUE(contains(v.reason, "cell (3,2)")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "roughness")) << v.reason;
   EXPECT_GT(v.worst_roughness_m, 0.05);
   for (size_t i = 0; i < v.cells.size(); ++i) {
     const bool box_cell = g.cells[i].ix == 3 && g.cells[i].iy == 2;
@@ -123,6 +124,19 @@ TEST(Footprint, EmptyFootprintCellIsUnknown) {
   EXPECT_TRUE(contains(v.reason, "cell (2,3)")) << v.reason;
   EXPECT_EQ(v.cells[static_cast<size_t>(3 * 6 + 2)], CellSafety::Unknown);
   EXPECT_EQ(v.min_coverage, 0.0);  // a cell without points has no coverage
+}
+
+TEST(Footprint, CollinearPointsInAFootprintCellAreUnknown) {
+  // Cell (2,3) only has points on one line (e.g. a single valid disparity row).
+  const auto keep = [](double x, double y) { return !(x < 0 && x > -0.5 && y > 0 && y < 0.5); };
+  PointCloud cloud = makeCloud([](double, double) { return -3.0; }, kDensity, 0.01, 10, 1.5, keep);
+  for (int i = 0; i < 100; ++i) cloud.points_level.emplace_back(-0.45f + 0.004f * static_cast<float>(i), 0.2f, -3.0f);
+  GridResult g;
+  const StereoVerdict v = evaluate(cloud, {}, &g);
+  EXPECT_EQ(g.at(2, 3).fit.count, 100u);
+  EXPECT_EQ(v.safety, CellSafety::Unknown);
+  EXPECT_TRUE(contains(v.reason, "degenerate")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "cell (2,3)")) << v.reason;
 }
 
 TEST(Footprint, UnsafeWinsOverUnknown) {

@@ -6,7 +6,8 @@
 // Lock-free: every slot is a seqlock. Sample k lives in slot k % capacity, and that slot's version
 // is 2 * (k / capacity + 1) once sample k is complete (odd while being written), so a reader knows
 // exactly which sample it read and detects both a concurrent write and a completed overwrite.
-// Slot fields are relaxed atomics, so there is no data race even for torn reads (TSan-clean).
+// Slot fields are atomics (release stores, acquire loads; no fences), so there is no data race
+// even when a read overlaps a write, and TSan understands every ordering used.
 #include <Eigen/Geometry>
 #include <array>
 #include <atomic>

@@ -16,7 +16,11 @@
 namespace lz::imu {
 
 struct MadgwickConfig {
-  double beta = 0.1;               ///< gradient-descent gain (rad/s); higher trusts the accelerometer more
+  /// Gradient-descent gain (rad/s); higher trusts the accelerometer more. The correction turns the
+  /// estimate at up to 2 * beta rad/s (0.05: a 20 deg error is gone in ~3.3 s), and near convergence
+  /// the normalised step makes it chatter by ~2 * beta * dt per sample (0.03 deg at 200 Hz).
+  /// 0.05 balances that against accelerometer noise and flight accelerations on the simulator.
+  double beta = 0.05;
   bool init_from_accel = true;     ///< first sample sets roll/pitch from the accelerometer (yaw 0)
   double max_dt_s = 0.5;           ///< a larger gap between samples re-initialises the filter
 };

@@ -30,7 +30,7 @@ struct DecisionRecord {
   double slope_deg = std::nan("");
   double roughness_m = std::nan("");
   double coverage = std::nan("");
-  double median_depth_m = std::nan("");
+  double height_m = std::nan("");
   FrameTruth truth;
 };
 

@@ -53,7 +53,7 @@ struct VerdictMsg {
   std::shared_ptr<const terrain::StereoVerdict> verdict;
   Eigen::Matrix3d R_level_rect = Eigen::Matrix3d::Identity();
   bool attitude_ok = false;
-  double median_depth_m = std::nan("");
+  double height_m = std::nan("");
 };
 
 /// decide -> sink
@@ -64,7 +64,7 @@ struct DecisionMsg {
   double slope_deg = std::nan("");
   double roughness_m = std::nan("");
   double coverage = std::nan("");
-  double median_depth_m = std::nan("");
+  double height_m = std::nan("");
 };
 
 }  // namespace lz::pipeline

@@ -57,13 +57,17 @@ class HeightField {
  private:
   /// A square, power-of-two, wrapped noise tile with a box-filtered mip pyramid.
   struct Tile {
-    std::vector<std::vector<float>> levels;  // level l is (n >> l)^2, row-major
-    int n = 0;                               // level-0 side (power of two)
-    double texel_m = 0;                      // level-0 metres per texel
-    double inv_texel = 0;                    // 1 / texel_m
+    std::vector<float> data;     // all levels; level l (side n >> l, row-major) at offset[l]
+    std::vector<size_t> offset;
+    int n = 0, log2n = 0;        // level-0 side
+    int max_level = 0;
+    double texel_m = 0, inv_texel = 0;  // level-0 metres per texel and its inverse
+    /// level0: n*n floats. Builds levels down to a side of min_side.
+    void init(const float* level0, int side, double texel, int min_side);
     /// Trilinear lookup at (x, y) metres; lod 0 = level 0, clamped to the pyramid.
     double sample(double x_m, double y_m, double lod) const;
-    double bilinear(int level, double x_m, double y_m) const;
+    /// Bilinear lookup in one level, at texel coordinates of that level (texel i centred at i).
+    double fetch(int level, double u, double v) const;
   };
   double groundZ(double x) const { return cfg_.ground_z_m + ground_slope_ * x; }
 
@@ -74,6 +78,8 @@ class HeightField {
   std::vector<BoxPrimitive> boxes_;
   BoxPrimitive boxes_bound_{0, 0, 0, 0, 0};  // union of boxes_ (for an early out)
   Tile tex_macro_, tex_coarse_, tex_fine_;   // precomputed noise tiles, metres-scale to mm-scale
+  double fine_lod_offset_ = 0;               // lod(fine) - lod(coarse)
+  bool is_textureless_ = false;
 };
 
 }  // namespace lz::sim

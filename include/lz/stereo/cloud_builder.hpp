@@ -1,6 +1,6 @@
 #pragma once
 // Disparity -> gravity-aligned point cloud in the level frame. Only valid pixels become points.
-// Single-threaded; const after construction.
+// const after construction; build() may be called from several threads (per-thread scratch).
 #include <Eigen/Core>
 
 #include "lz/stereo/matcher.hpp"
