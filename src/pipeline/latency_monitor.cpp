@@ -100,9 +100,9 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
                      "e2e", e.count, e.mean_ms, e.p50_ms, e.p90_ms, e.p99_ms, e.max_ms);
   out += fmt::format(
       "decisions {} (LAND {}, ABORT {}, UNKNOWN {}); deadline aborts {}; stale heartbeats {}; late results "
-      "dropped {}\n",
+      "dropped {}; stage runs skipped as expired {}\n",
       decisions.load(), decisions_land.load(), decisions_abort.load(), decisions_unknown.load(),
-      deadline_aborts.load(), stale_aborts.load(), late_results.load());
+      deadline_aborts.load(), stale_aborts.load(), late_results.load(), expired_skips.load());
   out += fmt::format(
       "frames dropped (superseded) {}; expired before admission {}; bad input frames {}; max in flight {}; IMU "
       "samples {} (dropped {})\n",

@@ -29,11 +29,16 @@ FrameHeader headerOf(const StereoFrame& f) {
 }
 
 /// Times a stage and turns any exception into a frame error. work(out) fills out; it is skipped
-/// when an earlier stage already failed on this frame.
+/// when an earlier stage already failed on this frame, or when the frame's deadline has passed (its
+/// ABORT is already out, so the work would be wasted).
 template <class Out, class Work>
-void runStage(LatencyMonitor& mon, Stage s, Out& out, Work&& work) {
+void runStage(LatencyMonitor& mon, const DecisionSink& sink, Stage s, Out& out, Work&& work) {
   const int64_t t0 = steadyNowNs();
   mon.enter(s);
+  if (out.hdr.error.empty() && !sink.pending(out.hdr.seq)) {
+    out.hdr.error = "expired";
+    mon.expired_skips.fetch_add(1, std::memory_order_relaxed);
+  }
   if (out.hdr.error.empty()) {
     try {
       work(out);
@@ -69,7 +74,7 @@ void StereoGraph::build() {
       g_, unlimited, [this](const StereoFrame& f) {
         RectifiedMsg m;
         m.hdr = headerOf(f);
-        runStage(mon_, Stage::Rectify, m, [&](RectifiedMsg& out) {
+        runStage(mon_, sink_, Stage::Rectify, m, [&](RectifiedMsg& out) {
           if (!f.left || !f.right || f.left->empty() || f.right->empty()) throw std::runtime_error("empty image");
           auto l = std::make_shared<cv::Mat>(), r = std::make_shared<cv::Mat>();
           rectifier_->rectify(*f.left, *f.right, *l, *r);
@@ -84,7 +89,7 @@ void StereoGraph::build() {
         DisparityMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
-        runStage(mon_, Stage::Match, m, [&](DisparityMsg& out) {
+        runStage(mon_, sink_, Stage::Match, m, [&](DisparityMsg& out) {
           out.disparity = std::make_shared<const stereo::Disparity>(matcher_->compute(*in.left_rect, *in.right_rect));
           if (cfg_.matcher.inject_delay_ms > 0) {
             std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(cfg_.matcher.inject_delay_ms * 1000)));
@@ -98,7 +103,7 @@ void StereoGraph::build() {
         CloudMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
-        runStage(mon_, Stage::Cloud, m, [&](CloudMsg& out) {
+        runStage(mon_, sink_, Stage::Cloud, m, [&](CloudMsg& out) {
           const auto q = attitude_.at(in.hdr.t_sensor_ns, msToNs(cfg_.imu.attitude_tolerance_ms));
           if (!q) return;  // no attitude: the decision will be UNKNOWN
           out.attitude_ok = true;
@@ -116,7 +121,7 @@ void StereoGraph::build() {
         m.left_rect = in.left_rect;
         m.R_level_rect = in.R_level_rect;
         m.attitude_ok = in.attitude_ok;
-        runStage(mon_, Stage::Grid, m, [&](VerdictMsg& out) {
+        runStage(mon_, sink_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
           out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(*grid, cfg_.footprint));

@@ -57,9 +57,9 @@ Eigen::Matrix3d toEigen(const cv::Matx33d& m) {
 /// Unit rays (camera frame) of every pixel of a distorted camera, row-major.
 std::vector<Eigen::Vector3f> rayTable(const cv::Matx33d& K, const cv::Mat& D, cv::Size size) {
   std::vector<Eigen::Vector3f> rays(static_cast<size_t>(size.area()));
-  // Fixed-point iterations converge by ~3|k1|r^2 per step; 20 reach double precision for mild
+  // Fixed-point iterations converge by ~3|k1|r^2 per step; 8 reach ~1e-10 px for mild
   // distortion. COUNT only: an EPS criterion would reproject every point in every iteration.
-  const cv::TermCriteria crit(cv::TermCriteria::COUNT, 20, 0.0);
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT, 8, 0.0);
   tbb::parallel_for(tbb::blocked_range<int>(0, size.height, 16), [&](const tbb::blocked_range<int>& r) {
     std::vector<cv::Point2d> px, norm;
     px.reserve(static_cast<size_t>(size.width) * static_cast<size_t>(r.size()));

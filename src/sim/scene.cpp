@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/parallel_invoke.h>
 
 #include "lz/core/error.hpp"
 
@@ -23,7 +24,8 @@ uint64_t splitmix64(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-/// log2 for positive normal doubles, to ~1e-5 (texture level-of-detail only; avoids a libm call).
+/// A smooth, monotonic log2 for positive normal doubles, within 0.01 (texture level of detail only;
+/// avoids a libm call): exponent + a quadratic in the mantissa, exact at powers of two.
 double fastLog2(double x) {
   uint64_t bits;
   std::memcpy(&bits, &x, sizeof bits);
@@ -31,9 +33,8 @@ double fastLog2(double x) {
   bits = (bits & 0x000FFFFFFFFFFFFFULL) | 0x3FF0000000000000ULL;
   double m;  // mantissa in [1, 2)
   std::memcpy(&m, &bits, sizeof m);
-  const double s = (m - 1.0) / (m + 1.0), s2 = s * s;  // ln m = 2 atanh(s), s in [0, 1/3)
-  const double ln_m = 2.0 * s * (1.0 + s2 * (1.0 / 3 + s2 * (1.0 / 5 + s2 * (1.0 / 7 + s2 * (1.0 / 9)))));
-  return e + ln_m * 1.4426950408889634;
+  const double t = m - 1.0;
+  return e + t * (1.3465 - 0.3465 * t);
 }
 
 void require(bool ok, const std::string& field, const std::string& expected) {
@@ -46,29 +47,33 @@ cv::Mat upsample2Wrapped(const cv::Mat& src) {
   cv::Mat padded, up;
   cv::copyMakeBorder(src, padded, pad, pad, pad, pad, cv::BORDER_WRAP);
   cv::resize(padded, up, cv::Size(padded.cols * 2, padded.rows * 2), 0, 0, cv::INTER_CUBIC);
-  return up(cv::Rect(2 * pad, 2 * pad, src.cols * 2, src.rows * 2)).clone();
+  return up(cv::Rect(2 * pad, 2 * pad, src.cols * 2, src.rows * 2));  // a view; callers copy on write
 }
 
 /// Fractal noise tile of side n (power of two), periodic: white noise at base resolution, then for
 /// each octave upsample x2 and add fresh white noise with the next amplitude (coarse to fine).
 /// Normalised to zero mean, unit standard deviation.
-cv::Mat synthTile(int n, int base, const std::vector<double>& amps, uint64_t seed) {
+void synthTile(int n, int base, const std::vector<double>& amps, uint64_t seed, float* out) {
+  CV_Assert(base >= 1 && base <= n);
   cv::RNG rng(splitmix64(seed));
-  cv::Mat cur(base, base, CV_32F);
+  cv::Mat dst(n, n, CV_32F, out);  // the last octave is written straight into the output
+  cv::Mat cur = base == n ? dst : cv::Mat(base, base, CV_32F);
   rng.fill(cur, cv::RNG::UNIFORM, -1.0, 1.0);
   cur *= amps.at(0);
   size_t octave = 1;
   while (cur.cols < n) {
-    cur = upsample2Wrapped(cur);
-    cv::Mat noise(cur.size(), CV_32F);
-    rng.fill(noise, cv::RNG::UNIFORM, -1.0, 1.0);
-    cur += noise * amps.at(std::min(octave, amps.size() - 1));
+    const cv::Mat up = upsample2Wrapped(cur);
+    cv::Mat next = up.cols == n ? dst : cv::Mat(up.size(), CV_32F);
+    rng.fill(next, cv::RNG::UNIFORM, -1.0, 1.0);
+    cv::scaleAdd(next, amps.at(std::min(octave, amps.size() - 1)), up, next);  // a*noise + up
+    cur = next;
     ++octave;
   }
   cv::Scalar mean, stddev;
-  cv::meanStdDev(cur, mean, stddev);
-  cur = (cur - mean[0]) / std::max(stddev[0], 1e-9);
-  return cur;
+  cv::meanStdDev(dst, mean, stddev);
+  const double inv_std = 1.0 / std::max(stddev[0], 1e-9);
+  dst.convertTo(dst, CV_32F, inv_std, -mean[0] * inv_std);
+  CV_Assert(dst.ptr<float>() == out);
 }
 
 }  // namespace
@@ -76,26 +81,31 @@ cv::Mat synthTile(int n, int base, const std::vector<double>& amps, uint64_t see
 // ---------------------------------------------------------------------------------------------
 // Texture tiles
 
-void HeightField::Tile::init(const float* level0, int side, double texel, int min_side) {
+void HeightField::Tile::allocate(int side, double texel, int min_side) {
   n = side;
   log2n = 0;
   while ((1 << log2n) < n) ++log2n;
-  CV_Assert((1 << log2n) == n && min_side >= 1);
+  CV_Assert((1 << log2n) == n && log2n <= 15 && min_side >= 1 && min_side <= n);
   texel_m = texel;
   inv_texel = 1.0 / texel;
-  data.clear();
   offset.clear();
-  cv::Mat cur(n, n, CV_32F, const_cast<float*>(level0));
-  while (true) {
-    CV_Assert(cur.isContinuous());
-    offset.push_back(data.size());
-    data.insert(data.end(), cur.ptr<float>(), cur.ptr<float>() + cur.total());
-    if (cur.cols / 2 < min_side) break;
-    cv::Mat half;  // exact 2x2 box averages: stays periodic
-    cv::resize(cur, half, cv::Size(cur.cols / 2, cur.rows / 2), 0, 0, cv::INTER_AREA);
-    cur = half;
+  size_t total = 0;
+  for (int s = n; s >= min_side; s /= 2) {
+    offset.push_back(total);
+    total += static_cast<size_t>(s) * static_cast<size_t>(s);
   }
+  data.assign(total, 0.0f);
   max_level = static_cast<int>(offset.size()) - 1;
+}
+
+void HeightField::Tile::buildMips() {
+  for (int l = 1; l <= max_level; ++l) {
+    const int s = n >> l;
+    const cv::Mat prev(2 * s, 2 * s, CV_32F, data.data() + offset[static_cast<size_t>(l - 1)]);
+    cv::Mat cur(s, s, CV_32F, data.data() + offset[static_cast<size_t>(l)]);
+    // Exact 2x2 box averages (INTER_AREA at a factor of 2): the pyramid stays periodic.
+    cv::resize(prev, cur, cur.size(), 0, 0, cv::INTER_AREA);
+  }
 }
 
 [[gnu::always_inline]] inline double HeightField::Tile::fetch(int level, double u, double v) const {
@@ -121,7 +131,10 @@ void HeightField::Tile::init(const float* level0, int side, double texel, int mi
   const double u0 = x_m * inv_texel, v0 = y_m * inv_texel;
   if (!(lod > 0)) return fetch(0, u0, v0);
   const int l = lod >= max_level ? max_level : static_cast<int>(lod);
-  const double s = 1.0 / static_cast<double>(1 << l);
+  static constexpr double kInvPow2[] = {1.0, 1.0 / 2, 1.0 / 4, 1.0 / 8, 1.0 / 16, 1.0 / 32, 1.0 / 64,
+                                        1.0 / 128, 1.0 / 256, 1.0 / 512, 1.0 / 1024, 1.0 / 2048,
+                                        1.0 / 4096, 1.0 / 8192, 1.0 / 16384, 1.0 / 32768};
+  const double s = kInvPow2[l];
   const double ul = (u0 + 0.5) * s - 0.5, vl = (v0 + 0.5) * s - 0.5;
   const double a = fetch(l, ul, vl);
   const double f = lod - l;
@@ -185,19 +198,23 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
   //  coarse : 2048^2 at 5 mm  (10.24 m period) - 5 mm .. 1.3 m detail, mip-mapped
   //  fine   : 1024^2 at 1 mm  (1.024 m period) - 1 mm .. 16 mm detail, faded out with distance
   const uint64_t seed = splitmix64(cfg_.seed ^ 0x5EEDC0DE5EEDULL);
-  {
-    const cv::Mat t = synthTile(256, 4, {1.0, 1.0, 0.8, 0.6, 0.5, 0.4, 0.3}, seed + 1);
-    tex_macro_.init(t.ptr<float>(), 256, 0.1, 256);
-  }
-  {
-    const cv::Mat t = synthTile(2048, 8, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9, 0.8}, seed + 2);
-    tex_coarse_.init(t.ptr<float>(), 2048, 0.005, 16);
-  }
-  {
-    const cv::Mat t = synthTile(1024, 64, {1.0, 1.0, 1.0, 0.9, 0.8}, seed + 3);
-    tex_fine_.init(t.ptr<float>(), 1024, 0.001, 16);
-    fine_lod_offset_ = std::log2(tex_coarse_.texel_m / tex_fine_.texel_m);
-  }
+  tex_macro_.allocate(256, 0.1, 256);
+  tex_coarse_.allocate(2048, 0.005, 16);
+  tex_fine_.allocate(1024, 0.001, 16);
+  tbb::parallel_invoke(
+      [&] {
+        synthTile(256, 4, {1.0, 1.0, 0.8, 0.6, 0.5, 0.4, 0.3}, seed + 1, tex_macro_.data.data());
+        tex_macro_.buildMips();
+      },
+      [&] {
+        synthTile(2048, 8, {1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.9, 0.8}, seed + 2, tex_coarse_.data.data());
+        tex_coarse_.buildMips();
+      },
+      [&] {
+        synthTile(1024, 64, {1.0, 1.0, 1.0, 0.9, 0.8}, seed + 3, tex_fine_.data.data());
+        tex_fine_.buildMips();
+      });
+  fine_lod_offset_ = std::log2(tex_coarse_.texel_m / tex_fine_.texel_m);
 }
 
 double HeightField::height(double x, double y) const {
@@ -265,14 +282,20 @@ bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
       return true;
     };
 
-    double t_enter = 0;
-    int axis = -1;
-    if (boxes_.size() == 1 || slab(boxes_bound_, t_enter, axis) || [&] {
-          // The ray may start inside the bound (above lower boxes); then test the boxes anyway.
-          return o.x() >= boxes_bound_.x0 && o.x() <= boxes_bound_.x1 && o.y() >= boxes_bound_.y0 &&
-                 o.y() <= boxes_bound_.y1;
-        }()) {
+    // Cull: the ray can only enter a box while it is below the highest top and before it reaches
+    // the ground (or max_t); only boxes overlapping the ray's x-y extent over that span can be hit.
+    double t_lo = 0;
+    if (o.z() > boxes_bound_.top_z) t_lo = d.z() < 0 ? (boxes_bound_.top_z - o.z()) / d.z() : kInf;
+    const double t_hi = std::min(best_t, max_t);
+    if (t_lo <= t_hi) {
+      const double xa = o.x() + t_lo * d.x(), xb = o.x() + t_hi * d.x();
+      const double ya = o.y() + t_lo * d.y(), yb = o.y() + t_hi * d.y();
+      const double x_min = std::min(xa, xb), x_max = std::max(xa, xb);
+      const double y_min = std::min(ya, yb), y_max = std::max(ya, yb);
+      double t_enter = 0;
+      int axis = -1;
       for (const BoxPrimitive& b : boxes_) {
+        if (b.x1 < x_min || b.x0 > x_max || b.y1 < y_min || b.y0 > y_max) continue;
         if (slab(b, t_enter, axis) && t_enter < best_t) {
           best_t = t_enter;
           if (axis == 0) {

@@ -28,7 +28,7 @@ std::vector<std::string> with(std::vector<std::string> a, const std::vector<std:
 TEST(Runtime, InjectedDelayGivesDeadlineAbortsOnTime) {
   const auto cfg = lz::test::graphFrom(
       "{}", with(kSmallRig, {"matcher.inject_delay_ms=200", "runtime.decision_deadline_ms=100", "sim.fps=20",
-                             "source.max_frames=60", "runtime.heartbeat_ms=1000"}));
+                             "source.max_frames=60", "runtime.heartbeat_ms=1000", "runtime.max_in_flight=4"}));
   const auto run = lz::test::runPipeline(cfg);
   const double period_ms = 1000.0 / cfg.sim.fps;
   size_t frames = 0;

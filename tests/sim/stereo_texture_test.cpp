@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <opencv2/calib3d.hpp>
@@ -80,6 +82,51 @@ TEST(StereoTexture, BlockMatchingAcrossAltitudes) {
     EXPECT_GT(r.valid_fraction, 0.5) << alt;
     EXPECT_NEAR(r.median_disp, r.expected_disp, 0.03 * r.expected_disp) << alt;
   }
+}
+
+TEST(StereoTexture, DisparityMatchesRenderedDepthOnStepsWithTilt) {
+  // The whole geometry chain: cam1 pose from the calibration, distortion, rectification and the
+  // rectified-frame depth of renderDepth() agree with what block matching measures.
+  SceneConfig sc;
+  sc.type = "steps";
+  const HeightField world(sc);
+  const lz::StereoCalibration calib = rigCalibration(RigConfig{});
+  const StereoRenderer renderer(calib, world, RenderConfig{});
+  Pose pose = levelPose(world.height(0, 0) + 2.5);
+  pose.R_world_body = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 0.5, 0).normalized()).toRotationMatrix() *
+                      pose.R_world_body;
+  cv::Mat left, right;
+  renderer.render(pose, 3, left, right);
+
+  cv::Mat R1, R2, P1, P2, Q;
+  cv::stereoRectify(calib.K1, calib.D1, calib.K2, calib.D2, calib.image_size, calib.R, calib.T, R1, R2, P1,
+                    P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
+  cv::Mat m1x, m1y, m2x, m2y, rl, rr;
+  cv::initUndistortRectifyMap(calib.K1, calib.D1, R1, P1, calib.image_size, CV_32FC1, m1x, m1y);
+  cv::initUndistortRectifyMap(calib.K2, calib.D2, R2, P2, calib.image_size, CV_32FC1, m2x, m2y);
+  cv::remap(left, rl, m1x, m1y, cv::INTER_LINEAR);
+  cv::remap(right, rr, m2x, m2y, cv::INTER_LINEAR);
+  cv::Mat disp;
+  cv::StereoBM::create(128, 15)->compute(rl, rr, disp);
+
+  const cv::Matx33d K_rect(P1.at<double>(0, 0), 0, P1.at<double>(0, 2), 0, P1.at<double>(1, 1),
+                           P1.at<double>(1, 2), 0, 0, 1);
+  const cv::Matx33d R1m(R1);
+  const cv::Mat depth = renderer.renderDepth(pose, K_rect, R1m.t(), calib.image_size);
+  const double fB = P1.at<double>(0, 0) * calib.baseline_m();
+  int valid = 0, good = 0;
+  for (int v = 180; v < 540; v += 2)
+    for (int u = 320; u < 960; u += 2) {
+      const short d16 = disp.at<short>(v, u);
+      const float z = depth.at<float>(v, u);
+      if (d16 <= 0 || z <= 0) continue;
+      ++valid;
+      if (std::abs(d16 / 16.0 - fB / z) < 1.0) ++good;
+    }
+  const double total = (360 / 2) * (640 / 2);
+  std::printf("steps tilted: valid %.3f, within 1 px %.3f\n", valid / total, static_cast<double>(good) / valid);
+  EXPECT_GT(valid / total, 0.6);
+  EXPECT_GT(static_cast<double>(good) / valid, 0.9);
 }
 
 }  // namespace

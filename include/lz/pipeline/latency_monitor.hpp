@@ -67,6 +67,7 @@ class LatencyMonitor {
   std::atomic<uint64_t> deadline_aborts{0};    ///< ABORT "deadline" emitted by the watchdog
   std::atomic<uint64_t> stale_aborts{0};       ///< ABORT "stale" heartbeats
   std::atomic<uint64_t> late_results{0};       ///< results that came after their deadline (dropped)
+  std::atomic<uint64_t> expired_skips{0};      ///< stage runs skipped because the frame had expired
   std::atomic<uint64_t> imu_samples{0};
   std::atomic<uint64_t> imu_dropped{0};
   std::atomic<int> in_flight{0};

@@ -62,8 +62,10 @@ class HeightField {
     int n = 0, log2n = 0;        // level-0 side
     int max_level = 0;
     double texel_m = 0, inv_texel = 0;  // level-0 metres per texel and its inverse
-    /// level0: n*n floats. Builds levels down to a side of min_side.
-    void init(const float* level0, int side, double texel, int min_side);
+    /// Sizes the pyramid (levels down to a side of min_side); level 0 is then written at data[0..n*n).
+    void allocate(int side, double texel, int min_side);
+    /// Fills levels 1.. from level 0 by 2x2 box averages.
+    void buildMips();
     /// Trilinear lookup at (x, y) metres; lod 0 = level 0, clamped to the pyramid.
     double sample(double x_m, double y_m, double lod) const;
     /// Bilinear lookup in one level, at texel coordinates of that level (texel i centred at i).

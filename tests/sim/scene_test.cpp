@@ -1,0 +1,215 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "lz/core/error.hpp"
+#include "lz/sim/scene.hpp"
+
+namespace {
+
+using lz::sim::Hit;
+using lz::sim::HeightField;
+using lz::sim::SceneConfig;
+
+SceneConfig scene(const std::string& type, double slope_deg = 0.0) {
+  SceneConfig c;
+  c.type = type;
+  c.slope_deg = slope_deg;
+  c.ground_z_m = 0.25;
+  return c;
+}
+
+/// First t at which the ray is at or below the surface, by marching in small steps then bisecting.
+/// Independent of intersect(): it only uses height().
+double marchRay(const HeightField& w, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double step) {
+  auto below = [&](double t) {
+    const Eigen::Vector3d p = o + t * d;
+    return p.z() <= w.height(p.x(), p.y());
+  };
+  double t0 = 0;
+  for (double t = step; t < 50; t += step) {
+    if (below(t)) {
+      double lo = t0, hi = t;
+      for (int i = 0; i < 60; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (below(mid) ? hi : lo) = mid;
+      }
+      return hi;
+    }
+    t0 = t;
+  }
+  return -1;
+}
+
+TEST(Scene, UnknownTypeThrowsInputError) {
+  SceneConfig c;
+  c.type = "lava";
+  try {
+    HeightField w(c);
+    FAIL() << "expected InputError";
+  } catch (const lz::InputError& e) {
+    EXPECT_EQ(e.field(), "sim.scene.type");
+    EXPECT_NE(std::string(e.what()).find("flat|slope|steps|box|textureless"), std::string::npos);
+  }
+}
+
+TEST(Scene, HeightOfPrimitives) {
+  const HeightField slope(scene("slope", 20.0));
+  EXPECT_NEAR(slope.height(0, 0), 0.25, 1e-12);
+  EXPECT_NEAR(slope.height(1.0, 3.0), 0.25 + std::tan(20.0 * M_PI / 180.0), 1e-12);
+
+  const HeightField box(scene("box"));
+  EXPECT_NEAR(box.height(0, 0), 0.25 + 0.3, 1e-12);
+  EXPECT_NEAR(box.height(0.14, 0.19), 0.55, 1e-12);
+  EXPECT_NEAR(box.height(0.16, 0.0), 0.25, 1e-12);
+  EXPECT_NEAR(box.height(0.0, 0.21), 0.25, 1e-12);
+
+  const HeightField steps(scene("steps"));
+  ASSERT_EQ(steps.boxes().size(), 10u);
+  // Rising along +x, centred under the origin: the tread containing x slightly above 0 is step 5.
+  EXPECT_NEAR(steps.height(0.01, 0), 0.25 + 5 * 0.17, 1e-12);
+  EXPECT_NEAR(steps.height(-0.01, 0), 0.25 + 4 * 0.17, 1e-12);
+  EXPECT_GT(steps.height(1.4, 0), steps.height(1.0, 0));
+  EXPECT_NEAR(steps.height(-2.0, 0), 0.25, 1e-12);  // beyond the staircase: ground
+}
+
+TEST(Scene, StraightDownOntoBoxCentre) {
+  const HeightField w(scene("box"));
+  Hit hit;
+  ASSERT_TRUE(w.intersect(Eigen::Vector3d(0, 0, 3.0), Eigen::Vector3d(0, 0, -1), hit));
+  EXPECT_NEAR(hit.point.z(), 0.25 + 0.3, 1e-12);
+  EXPECT_NEAR(hit.t, 3.0 - 0.55, 1e-12);
+  EXPECT_NEAR(hit.normal.z(), 1.0, 1e-12);
+  // Next to the box: the ground.
+  ASSERT_TRUE(w.intersect(Eigen::Vector3d(0.5, 0, 3.0), Eigen::Vector3d(0, 0, -1), hit));
+  EXPECT_NEAR(hit.point.z(), 0.25, 1e-12);
+}
+
+TEST(Scene, RayMissesWhenPointingUpOrBeyondMaxT) {
+  const HeightField w(scene("steps"));
+  Hit hit;
+  EXPECT_FALSE(w.intersect(Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(0, 0, 1), hit));
+  EXPECT_FALSE(w.intersect(Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(0, 0, -1), hit, 1.0));
+  EXPECT_TRUE(w.intersect(Eigen::Vector3d(0, 0, 3), Eigen::Vector3d(0, 0, -1), hit, 3.0));
+}
+
+TEST(Scene, SideFaceHitFromTheSide) {
+  const HeightField w(scene("box"));
+  Hit hit;
+  // Horizontal ray at mid-box height, travelling +x towards the box face at x = -0.15.
+  ASSERT_TRUE(w.intersect(Eigen::Vector3d(-2.0, 0.05, 0.4), Eigen::Vector3d(1, 0, 0), hit));
+  EXPECT_NEAR(hit.point.x(), -0.15, 1e-12);
+  EXPECT_NEAR(hit.normal.x(), -1.0, 1e-12);
+}
+
+class IntersectAgreesWithHeight : public ::testing::TestWithParam<SceneConfig> {};
+
+TEST_P(IntersectAgreesWithHeight, RandomRays) {
+  const HeightField w(GetParam());
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> xy(-1.0, 1.0), alt(0.8, 4.0), tilt(0.0, 0.7), az(-M_PI, M_PI);
+  int hits = 0, side_hits = 0, top_hits = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d o(xy(rng), xy(rng), 2.0 + alt(rng));
+    const double th = tilt(rng), ph = az(rng);
+    const Eigen::Vector3d d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), -std::cos(th));
+    Hit hit;
+    ASSERT_TRUE(w.intersect(o, d, hit));
+    ++hits;
+    // On the ray.
+    EXPECT_NEAR((o + hit.t * d - hit.point).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(hit.normal.norm(), 1.0, 1e-12);
+    EXPECT_LT(hit.normal.dot(d), 0.0);  // a front face
+    const double h = w.height(hit.point.x(), hit.point.y());
+    if (std::abs(hit.normal.z()) > 0.5) {
+      // Ground or a box top: on the surface.
+      EXPECT_NEAR(hit.point.z(), h, 1e-9) << "ray " << i;
+      if (hit.normal.z() > 1 - 1e-12 && !w.boxes().empty() && hit.point.z() > w.height(10, 10) + 1e-9) ++top_hits;
+    } else {
+      // A vertical box face: between the heights just outside and just inside the face.
+      ++side_hits;
+      const Eigen::Vector3d out = hit.point + 1e-7 * hit.normal, in = hit.point - 1e-7 * hit.normal;
+      EXPECT_LE(hit.point.z(), w.height(in.x(), in.y()) + 1e-9);
+      EXPECT_GE(hit.point.z(), w.height(out.x(), out.y()) - 1e-9);
+    }
+    // The first intersection: agrees with brute-force marching (step 1 mm, then bisection).
+    if (i % 10 == 0) {
+      const double t_march = marchRay(w, o, d, 1e-3);
+      EXPECT_NEAR(hit.t, t_march, 1e-6) << "ray " << i;
+    }
+  }
+  EXPECT_EQ(hits, 3000);
+  if (GetParam().type == "steps") {
+    EXPECT_GT(side_hits, 10);  // the test exercises the risers
+    EXPECT_GT(top_hits, 100);
+  }
+  if (GetParam().type == "box") {
+    EXPECT_GT(top_hits, 10);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, IntersectAgreesWithHeight,
+                         ::testing::Values(scene("flat"), scene("flat", 3.0), scene("slope", 20.0),
+                                           scene("box"), scene("steps"), scene("steps", 5.0)),
+                         [](const ::testing::TestParamInfo<SceneConfig>& info) {
+                           return info.param.type + std::to_string(static_cast<int>(info.param.slope_deg));
+                         });
+
+TEST(Scene, AlbedoIsDeterministicBoundedAndTextured) {
+  SceneConfig c = scene("flat");
+  const HeightField a(c), b(c);
+  c.seed = 2;
+  const HeightField other(c);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> xy(-8, 8);
+  double sum = 0, sum2 = 0, diff = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p(xy(rng), xy(rng), 0.25);
+    const double v = a.albedo(p, 0.004);
+    EXPECT_EQ(v, b.albedo(p, 0.004));
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+    sum += v;
+    sum2 += v * v;
+    diff += std::abs(v - other.albedo(p, 0.004));
+  }
+  const double mean = sum / n, stddev = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(mean, 0.5, 0.1);
+  EXPECT_GT(stddev, 0.08);             // high contrast
+  EXPECT_GT(diff / n, 0.05);           // the seed changes the pattern
+}
+
+TEST(Scene, AlbedoHasDetailAtPixelScale) {
+  // Neighbouring pixels (1.4 mm apart at 1 m, 8.6 mm at 6 m) must differ: texture at all altitudes.
+  const HeightField w(scene("flat"));
+  for (const double fp : {0.0014, 0.0043, 0.0086}) {
+    double d = 0;
+    for (int i = 0; i < 2000; ++i) {
+      const Eigen::Vector3d p(0.37 * i * fp, 0.1, 0.25);
+      d += std::abs(w.albedo(p, fp) - w.albedo(p + Eigen::Vector3d(3 * fp, 0, 0), fp));
+    }
+    EXPECT_GT(d / 2000, 0.02) << "footprint " << fp;
+  }
+}
+
+TEST(Scene, TexturelessPatchIsUniform) {
+  SceneConfig c = scene("textureless");
+  c.textureless_half_m = 1.5;
+  const HeightField w(c);
+  EXPECT_TRUE(w.textureless(1.4, -1.4));
+  EXPECT_FALSE(w.textureless(1.6, 0));
+  const double v0 = w.albedo(Eigen::Vector3d(0, 0, 0.25), 0.004);
+  for (int i = 0; i < 100; ++i) {
+    const Eigen::Vector3d p(-1.4 + 0.028 * i, 0.9 - 0.01 * i, 0.25);
+    EXPECT_EQ(w.albedo(p, 0.004), v0);
+  }
+  double d = 0;
+  for (int i = 0; i < 100; ++i) d += std::abs(w.albedo(Eigen::Vector3d(2.0 + 0.02 * i, 0, 0.25), 0.004) - v0);
+  EXPECT_GT(d / 100, 0.02);
+  EXPECT_FALSE(HeightField(scene("flat")).textureless(0, 0));
+}
+
+}  // namespace
