@@ -39,5 +39,5 @@ footprint:
   max_roughness_m: 0.05
 runtime:
   threads: 2
-  max_in_flight: 2
+  max_in_flight: 1   # on 2 cores 1 beats 2: 30 vs 25 fps, 39 vs 86 ms p50 (OpenCV parallelises inside stages)
   decision_deadline_ms: 150

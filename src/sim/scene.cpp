@@ -47,7 +47,7 @@ cv::Mat upsample2Wrapped(const cv::Mat& src) {
   cv::Mat padded, up;
   cv::copyMakeBorder(src, padded, pad, pad, pad, pad, cv::BORDER_WRAP);
   cv::resize(padded, up, cv::Size(padded.cols * 2, padded.rows * 2), 0, 0, cv::INTER_CUBIC);
-  return up(cv::Rect(2 * pad, 2 * pad, src.cols * 2, src.rows * 2));  // a view; callers copy on write
+  return up(cv::Rect(2 * pad, 2 * pad, src.cols * 2, src.rows * 2));  // a view into the padded result
 }
 
 /// Fractal noise tile of side n (power of two), periodic: white noise at base resolution, then for

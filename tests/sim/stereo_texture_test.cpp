@@ -30,11 +30,20 @@ struct BmResult {
   double expected_disp = 0;
 };
 
-BmResult matchFlat(double alt, const SceneConfig& sc = SceneConfig{}) {
-  const RigConfig rig;
-  const lz::StereoCalibration calib = rigCalibration(rig);
-  const HeightField world(sc);
-  const StereoRenderer renderer(calib, world, RenderConfig{});
+/// One flat world and renderer for the altitude sweeps (construction dominates otherwise).
+struct FlatRig {
+  lz::StereoCalibration calib = rigCalibration(RigConfig{});
+  HeightField world{SceneConfig{}};
+  StereoRenderer renderer{calib, world, RenderConfig{}};
+};
+const FlatRig& flatRig() {
+  static const FlatRig rig;
+  return rig;
+}
+
+BmResult matchFlat(double alt) {
+  const lz::StereoCalibration& calib = flatRig().calib;
+  const StereoRenderer& renderer = flatRig().renderer;
   cv::Mat left, right;
   renderer.render(levelPose(alt), 7, left, right);
 

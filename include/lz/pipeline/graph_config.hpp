@@ -45,7 +45,7 @@ struct GridStageConfig {
 
 struct RuntimeConfig {
   int threads = 2;                    ///< oneTBB arena size (worker threads + the main thread)
-  int max_in_flight = 2;              ///< frames admitted into the graph at once
+  int max_in_flight = 1;              ///< frames admitted into the graph at once (1 is best on 2 cores: OpenCV parallelises inside a stage)
   double decision_deadline_ms = 150;  ///< a frame without a decision by capture + this gets ABORT
   double heartbeat_ms = 0;            ///< no decision for this long => ABORT "stale" (0 = the deadline)
   bool deterministic = false;         ///< one thread, every frame processed in order, no deadlines

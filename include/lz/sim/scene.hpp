@@ -29,7 +29,7 @@ struct BoxPrimitive {
   double x0, x1, y0, y1, top_z;
 };
 
-/// A ray hit: distance along the (unit) direction, world point, surface normal, albedo in 0..1.
+/// A ray hit: distance along the (unit) direction, world point, unit surface normal of the hit face.
 struct Hit {
   double t = 0;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
