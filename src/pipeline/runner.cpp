@@ -1,6 +1,7 @@
 #include "lz/pipeline/runner.hpp"
 
 #include <fmt/format.h>
+#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include <atomic>
@@ -33,7 +34,15 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   const bool det = cfg_.runtime.deterministic;
   const int64_t deadline_ns = det ? 0 : msToNs(cfg_.runtime.decision_deadline_ms);
   DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, writer);
-  tbb::task_arena arena(det ? 1 : cfg_.runtime.threads);
+  // Live mode: every arena slot goes to a TBB worker and the calling thread sleeps (a thread waiting
+  // in wait_for_all spins and takes a core from the stages). OpenCV's TBB backend runs its parallel
+  // loops in a global arena of its own: a node that enters it needs one more worker to help, so the
+  // market allows threads + 1 workers. Measured at 1280x720 (BM, 96 disparities): match p50 26 ms
+  // this way against 34-50 ms with the main thread in wait_for_all.
+  // Deterministic mode: one slot, taken by the calling thread.
+  tbb::global_control workers(tbb::global_control::max_allowed_parallelism,
+                              static_cast<size_t>(std::max(2, cfg_.runtime.threads + 2)));
+  tbb::task_arena arena(det ? 1 : cfg_.runtime.threads, det ? 1 : 0);
   std::unique_ptr<StereoGraph> graph;
   arena.execute([&] { graph = std::make_unique<StereoGraph>(cfg_, calib, mon_, sink); });
 
@@ -82,8 +91,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         }
       });
     }
-    arena.execute([&] {
-      graph->reserveWait();
+    {
       std::thread producer([&] {
         capture::SourceEvent ev;
         int64_t sensor0 = 0;
@@ -114,12 +122,10 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
             if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
           }
         }
-        graph->releaseWait();
       });
-      graph->graph().wait_for_all();
       producer.join();
-      graph->graph().wait_for_all();
-    });
+      arena.execute([&] { graph->graph().wait_for_all(); });
+    }
     done.store(true);
     stats_cv.notify_all();
     if (stats.joinable()) stats.join();

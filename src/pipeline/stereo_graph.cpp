@@ -216,7 +216,5 @@ void StereoGraph::submitImu(const ImuSample& s) {
   imu_in_->gateway().try_put(s);
 }
 
-void StereoGraph::reserveWait() { frame_in_->gateway().reserve_wait(); }
-void StereoGraph::releaseWait() { frame_in_->gateway().release_wait(); }
 
 }  // namespace lz::pipeline

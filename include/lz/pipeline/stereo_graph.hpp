@@ -43,9 +43,6 @@ class StereoGraph {
 
   /// Any thread. Never blocks on graph work.
   void submitImu(const ImuSample& s);
-  /// Live mode: keep wait_for_all() running until releaseWait().
-  void reserveWait();
-  void releaseWait();
 
   const stereo::RectifiedGeometry& geometry() const { return rectifier_->geometry(); }
 
