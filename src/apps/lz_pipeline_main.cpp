@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     }
     if (cfg.outputs.print_config) lz::pipeline::printGraphConfig(cfg, std::cerr);
 
+    if (cfg.source.type == "sim") std::cerr << "lz: rendering the simulated descent ahead into memory..." << std::endl;
     auto source = lz::pipeline::makeSource(cfg);
     std::cerr << "lz: source: " << source->describe() << std::endl;
     lz::pipeline::PipelineRunner runner(cfg);

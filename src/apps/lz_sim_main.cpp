@@ -5,23 +5,31 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
+#include <filesystem>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
 
 #include "lz/core/error.hpp"
 #include "lz/io/euroc.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/sim/simulator.hpp"
+#include "lz/stereo/rectifier.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lz-sim: write a simulated descent (stereo pair + 200 Hz IMU + ground truth) as an EuRoC/ASL folder"};
   std::string out, graph_file;
   std::vector<std::string> sets;
   int frames = 0;
+  bool gt_maps = false;
   app.add_option("--out,-o", out, "output folder (created)")->required();
   app.add_option("--graph,-g", graph_file, "graph file whose sim section to use (default: built-in)")
       ->check(CLI::ExistingFile);
   app.add_option("--set", sets, "override a key, e.g. --set sim.scene.type=box (repeatable)");
   app.add_option("--frames,-n", frames, "write only the first N frames (0 = all)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--gt-maps", gt_maps,
+               "also write per-pixel ground truth in the rectified left geometry: mav0/gt0/depth/<t>.png "
+               "(uint16 millimetres, 0 = no surface) and mav0/gt0/disparity/<t>.png (uint16, pixels x 256, "
+               "KITTI style, 0 = unknown)");
   CLI11_PARSE(app, argc, argv);
   try {
     const auto cfg = graph_file.empty() ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
@@ -37,6 +45,28 @@ int main(int argc, char** argv) {
       if (s.t_ns <= t_last) imu.push_back(s);
     }
     writer.writeImu(imu);
+    std::unique_ptr<lz::stereo::Rectifier> rect;
+    if (gt_maps) {
+      rect = std::make_unique<lz::stereo::Rectifier>(sim.calibration());
+      std::filesystem::create_directories(std::filesystem::path(out) / "mav0/gt0/depth");
+      std::filesystem::create_directories(std::filesystem::path(out) / "mav0/gt0/disparity");
+    }
+    auto writeMaps = [&](const lz::sim::SimFrame& f) {
+      const auto& g = rect->geometry();
+      const cv::Mat depth = sim.renderer().renderDepth(f.T_world_cam0, g.K, g.R1.t(), g.size);
+      cv::Mat depth_mm(depth.size(), CV_16U), disp(depth.size(), CV_16U);
+      const double fb = g.K(0, 0) * g.baseline_m;
+      for (int v = 0; v < depth.rows; ++v) {
+        for (int u = 0; u < depth.cols; ++u) {
+          const float z = depth.at<float>(v, u);
+          depth_mm.at<uint16_t>(v, u) = z > 0 ? cv::saturate_cast<uint16_t>(z * 1000.0) : 0;
+          disp.at<uint16_t>(v, u) = z > 0 ? cv::saturate_cast<uint16_t>(fb / z * 256.0) : 0;
+        }
+      }
+      const std::string name = std::to_string(f.t_ns) + ".png";
+      cv::imwrite((std::filesystem::path(out) / "mav0/gt0/depth" / name).string(), depth_mm);
+      cv::imwrite((std::filesystem::path(out) / "mav0/gt0/disparity" / name).string(), disp);
+    };
     // Render in parallel batches, write in order.
     const size_t batch = 16;
     for (size_t b = 0; b < n; b += batch) {
@@ -46,6 +76,7 @@ int main(int argc, char** argv) {
       for (auto& f : fr) {
         writer.writeFrame(f.t_ns, f.left, f.right, f.truth);
         writer.writePose(f.t_ns, f.T_world_cam0.p_world_body, Eigen::Quaterniond(f.T_world_cam0.R_world_body));
+        if (gt_maps) writeMaps(f);
       }
     }
     writer.close();
