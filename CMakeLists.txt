@@ -31,7 +31,7 @@ include(cmake/lz_module.cmake)
 # Modules, lowest layer first. Each is include/lz/<m> + src/<m>; dependencies point downward only.
 lz_module(core    DEPS Eigen3::Eigen fmt::fmt opencv_core)
 lz_module(terrain DEPS lz_core opencv_imgproc)
-lz_module(sim     DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d TBB::tbb)
+lz_module(sim     DEPS lz_core opencv_imgproc opencv_calib3d TBB::tbb)
 lz_module(io      DEPS lz_core opencv_imgcodecs yaml-cpp)
 lz_module(imu     DEPS lz_core)
 lz_module(stereo  DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d opencv_ximgproc)
