@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "lz/capture/sim_source.hpp"
-#include "test_support.hpp"
+#include "pipeline/test_support.hpp"
 
 namespace {
 
