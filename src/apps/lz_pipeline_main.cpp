@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "lz-pipeline: decides LAND / ABORT / UNKNOWN for the ground under a descending drone, from stereo + IMU,\n"
       "through a bounded oneTBB flow graph with a decision deadline. Decisions go to stdout as JSON lines\n"
-      "(seq, t_ns, decision, reason, latency_ms, slope_deg, roughness_m, coverage, depth_m, gt_*);\n"
+      "(seq, t_ns, decision, reason, latency_ms, slope_deg, roughness_m, coverage, height_m, gt_*);\n"
       "live stats (1/s) and the latency summary go to stderr. Without --graph it runs the built-in\n"
       "simulated descent (6 m to 1 m over flat ground)."};
   std::string graph_file;

@@ -22,6 +22,10 @@ Eigen::Matrix3d levelFromWorldCam(const Eigen::Matrix3d& R_world_cam) {
   return R_world_level.transpose() * R_world_cam;
 }
 
+Eigen::Matrix3d levelFromRect(const Eigen::Quaterniond& q_world_cam0, const Eigen::Matrix3d& R_cam0_rect) {
+  return levelFromWorldCam(q_world_cam0.normalized().toRotationMatrix()) * R_cam0_rect;
+}
+
 double tiltErrorDeg(const Eigen::Matrix3d& R_world_a, const Eigen::Matrix3d& R_world_b) {
   // Gravity "up" seen in each body frame.
   const Eigen::Vector3d up_a = R_world_a.transpose() * Eigen::Vector3d::UnitZ();

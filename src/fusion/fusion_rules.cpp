@@ -2,9 +2,9 @@
 
 namespace lz::fusion {
 
-FusedDecision fuse(const FusionInput& in, const FusionRulesConfig& cfg) {
+FusedDecision fuse(const FusionInput& in) {
   if (!in.error.empty()) return {Decision::Unknown, "error: " + in.error};
-  if (cfg.require_attitude && !in.attitude_ok) return {Decision::Unknown, "imu: no attitude"};
+  if (!in.attitude_ok) return {Decision::Unknown, "imu: no attitude"};
   if (in.stereo == nullptr) return {Decision::Unknown, "stereo: no result"};
   switch (in.stereo->safety) {
     case terrain::CellSafety::Unsafe: return {Decision::Abort, "stereo: " + in.stereo->reason};

@@ -55,7 +55,7 @@ int64_t AttitudeBuffer::newestTimeNs() const {
   }
 }
 
-std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t tolerance_ns) const {
+std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t tolerance_ns, int64_t max_gap_ns) const {
   const uint64_t cap = slots_.size();
   for (;;) {
     const uint64_t n = count_.load(std::memory_order_acquire);
@@ -89,6 +89,7 @@ std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t toler
     // The writer may have lapped the search: re-read both ends and retry if they no longer bracket.
     if (!read(k0, t0, q0) || !read(k0 + 1, t1, q1) || !(t0 <= t_ns && t_ns < t1)) continue;
     if (t_ns == t0) return q0.normalized();
+    if (t1 - t0 > max_gap_ns) return std::nullopt;  // an IMU dropout: nothing recent vouches for t
     const double alpha = static_cast<double>(t_ns - t0) / static_cast<double>(t1 - t0);
     return q0.slerp(alpha, q1).normalized();
   }

@@ -51,9 +51,10 @@ bool MadgwickFilter::update(const ImuSample& s) {
   if (dt > cfg_.max_dt_s) {
     initialized_ = false;
     if (!initialise(s)) {
-      // Keep the old attitude but restart timing from this sample.
+      // Keep the old attitude but restart timing from this sample; it is not fresh, so say so.
       initialized_ = true;
       last_t_ns_ = s.t_ns;
+      return false;
     }
     return true;
   }

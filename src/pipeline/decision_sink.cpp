@@ -48,13 +48,13 @@ void DecisionSink::registerFrame(uint64_t seq, int64_t t_ns, const FrameTruth& t
   cv_.notify_all();
 }
 
-void DecisionSink::supersede(uint64_t seq) {
+bool DecisionSink::supersede(uint64_t seq) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = std::find_if(pending_.begin(), pending_.end(), [&](const Entry& e) { return e.seq == seq; });
-  if (it != pending_.end() && !it->done) {
-    pending_.erase(it);
-    flushLocked();
-  }
+  if (it == pending_.end() || it->done) return false;  // already decided (e.g. ABORT deadline)
+  pending_.erase(it);
+  flushLocked();
+  return true;
 }
 
 bool DecisionSink::pending(uint64_t seq) const {
@@ -139,6 +139,7 @@ void DecisionSink::start() {
   if (running_) return;
   running_ = true;
   stop_ = false;
+  last_emit_ns_ = steadyNowNs();  // a source that never delivers still gets "stale" heartbeats
   watchdog_ = std::thread([this] { watchdogLoop(); });
 }
 

@@ -31,10 +31,7 @@ void FrameAdmission::offer(const StereoFrame& f) {
       mailbox_ = f;
     }
   }
-  if (superseded) {
-    mon_.frames_dropped.fetch_add(1);
-    sink_.supersede(*superseded);
-  }
+  if (superseded && sink_.supersede(*superseded)) mon_.frames_dropped.fetch_add(1);
   if (admit) submit_(f);
 }
 

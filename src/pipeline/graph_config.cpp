@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -93,7 +94,7 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     auto& m = g.matcher.matcher;
     c.choice("type", m.type, {"bm"}, "stereo matcher");
     c.field("num_disparities", m.num_disparities, 16, 256, "search range (multiple of 16)");
-    c.field("min_disparity", m.min_disparity, 0, 512, "smallest disparity searched");
+    c.field("min_disparity", m.min_disparity, 0, 256, "smallest disparity searched");
     c.field("block_size", m.block_size, 5, 51, "matching window (odd)");
     c.field("texture_threshold", m.texture_threshold, 0, 10000, "reject windows with less texture");
     c.field("uniqueness_ratio", m.uniqueness_ratio, 0, 100, "best-match margin (percent)");
@@ -120,9 +121,6 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("max_roughness_m", f.max_roughness_m, 0, 10, "rougher cells are unsafe");
     c.field("min_points_per_cell", f.min_points_per_cell, 3, 100000000, "fewer points => unknown");
     c.field("min_coverage", f.min_coverage, 0, 1, "valid/expected points below this => unknown");
-  });
-  b.section("fusion", [&](ConfigBinder& c) {
-    c.field("require_attitude", g.fusion.require_attitude, "no attitude => UNKNOWN");
   });
   b.section("runtime", [&](ConfigBinder& c) {
     auto& r = g.runtime;
@@ -186,6 +184,17 @@ void finalizeGraphConfig(GraphConfig& g) {
   if (g.footprint.size_m > g.grid.grid.cell_size_m * g.grid.grid.cells_per_side) {
     throw InputError(f, "footprint.size_m", "expected at most grid.cell_size_m * grid.cells_per_side");
   }
+  {
+    // The footprint must be made of whole cells around the grid centre, or cells straddling its edge
+    // would be left out and an obstacle there never seen.
+    const double k = g.footprint.size_m / g.grid.grid.cell_size_m;
+    const long ki = std::lround(k);
+    if (std::abs(k - static_cast<double>(ki)) > 1e-6 || ki % 2 != 0) {
+      throw InputError(f, "footprint.size_m",
+                       fmt::format("expected an even multiple of grid.cell_size_m ({}), got {}", g.grid.grid.cell_size_m,
+                                   g.footprint.size_m));
+    }
+  }
   if (g.source.type == "euroc" && g.source.path.empty()) {
     throw InputError(f, "source.path", "expected the EuRoC dataset folder for source.type euroc");
   }
@@ -197,6 +206,7 @@ void finalizeGraphConfig(GraphConfig& g) {
   }
   if (g.runtime.deterministic) g.runtime.threads = 1;
   g.grid.cloud.roi_half_m = 0.5 * g.grid.grid.cell_size_m * g.grid.grid.cells_per_side;
+  g.grid.cloud.footprint_half_m = 0.5 * g.footprint.size_m;
   g.sim.footprint.size_m = g.footprint.size_m;
   g.sim.footprint.cell_size_m = g.grid.grid.cell_size_m;
   g.sim.footprint.max_slope_deg = g.footprint.max_slope_deg;

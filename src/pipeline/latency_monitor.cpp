@@ -104,9 +104,10 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       decisions.load(), decisions_land.load(), decisions_abort.load(), decisions_unknown.load(),
       deadline_aborts.load(), stale_aborts.load(), late_results.load(), expired_skips.load());
   out += fmt::format(
-      "frames dropped (superseded) {}; expired before admission {}; bad input frames {}; max in flight {}; IMU "
-      "samples {} (dropped {})\n",
+      "frames dropped (superseded) {}; expired before admission {}; bad input frames {}; max in flight {} (in "
+      "the graph {}); IMU samples {} (dropped {})\n",
       frames_dropped.load(), frames_expired_waiting.load(), bad_frames.load(), max_in_flight_seen.load(),
+      max_in_graph_seen.load(),
       imu_samples.load(), imu_dropped.load());
   return out;
 }

@@ -49,6 +49,8 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   RunResult result;
   uint64_t seq = 0;
   const int64_t t_start = steadyNowNs();
+  // t_ns is stamped when the source hands the frame over: for the paced simulator and replay that is
+  // the frame's scheduled capture time; a camera source maps its own timestamp to steady_clock.
   auto toFrame = [&](capture::SourceEvent& ev) {
     StereoFrame f;
     f.seq = seq++;
@@ -77,22 +79,32 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     }
   } else {
     sink.start();
-    std::atomic<bool> done{false};
-    std::mutex stats_mu;
-    std::condition_variable stats_cv;
-    std::thread stats;
+    // The stats thread is joined on every path out of this block (a thread left joinable at
+    // destruction would terminate the process).
+    struct Stats {
+      std::atomic<bool> done{false};
+      std::mutex mu;
+      std::condition_variable cv;
+      std::thread thread;
+      ~Stats() {
+        done.store(true);
+        cv.notify_all();
+        if (thread.joinable()) thread.join();
+      }
+    } stats;
     if (log && cfg_.runtime.stats_period_ms > 0) {
-      stats = std::thread([&] {
-        std::unique_lock<std::mutex> lock(stats_mu);
-        while (!done.load()) {
-          stats_cv.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(cfg_.runtime.stats_period_ms * 1000)));
-          if (done.load()) break;
+      stats.thread = std::thread([&] {
+        std::unique_lock<std::mutex> lock(stats.mu);
+        while (!stats.done.load()) {
+          stats.cv.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(cfg_.runtime.stats_period_ms * 1000)));
+          if (stats.done.load()) break;
           *log << mon_.liveLine(nsToS(steadyNowNs() - t_start)) << std::endl;
         }
       });
     }
-    {
-      std::thread producer([&] {
+    std::exception_ptr producer_error;
+    std::thread producer([&] {
+      try {
         capture::SourceEvent ev;
         int64_t sensor0 = 0;
         bool first = true;
@@ -122,14 +134,17 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
             if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
           }
         }
-      });
-      producer.join();
-      arena.execute([&] { graph->graph().wait_for_all(); });
-    }
-    done.store(true);
-    stats_cv.notify_all();
-    if (stats.joinable()) stats.join();
+      } catch (...) {
+        producer_error = std::current_exception();  // rethrown on the calling thread below
+      }
+    });
+    producer.join();
+    arena.execute([&] { graph->graph().wait_for_all(); });
+    stats.done.store(true);
+    stats.cv.notify_all();
+    if (stats.thread.joinable()) stats.thread.join();
     sink.stop();
+    if (producer_error) std::rethrow_exception(producer_error);
   }
   arena.execute([&] { graph.reset(); });
   result.elapsed_s = nsToS(steadyNowNs() - t_start);

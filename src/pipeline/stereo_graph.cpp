@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "lz/core/error.hpp"
 #include "lz/core/geometry.hpp"
 #include "lz/core/time.hpp"
 #include "lz/fusion/fusion_rules.hpp"
@@ -32,10 +33,10 @@ FrameHeader headerOf(const StereoFrame& f) {
 /// when an earlier stage already failed on this frame, or when the frame's deadline has passed (its
 /// ABORT is already out, so the work would be wasted).
 template <class Out, class Work>
-void runStage(LatencyMonitor& mon, const DecisionSink& sink, Stage s, Out& out, Work&& work) {
+void runStage(LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&& work) {
   const int64_t t0 = steadyNowNs();
   mon.enter(s);
-  if (out.hdr.error.empty() && !sink.pending(out.hdr.seq)) {
+  if (out.hdr.error.empty() && deadline_ns > 0 && t0 > out.hdr.t_ns + deadline_ns) {
     out.hdr.error = "expired";
     mon.expired_skips.fetch_add(1, std::memory_order_relaxed);
   }
@@ -54,12 +55,47 @@ void runStage(LatencyMonitor& mon, const DecisionSink& sink, Stage s, Out& out, 
 
 StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib, LatencyMonitor& mon,
                          DecisionSink& sink)
-    : cfg_(cfg), mon_(mon), sink_(sink), madgwick_(cfg.imu.madgwick) {
-  rectifier_ = std::make_unique<stereo::Rectifier>(calib, cfg_.rectify);
-  matcher_ = stereo::makeMatcher(cfg_.matcher.matcher);
-  cloud_ = std::make_unique<stereo::CloudBuilder>(rectifier_->geometry(), cfg_.grid.cloud);
-  grid_ = std::make_unique<terrain::TerrainGrid>(cfg_.grid.grid);
-  if (!cfg_.outputs.overlay_dir.empty()) std::filesystem::create_directories(cfg_.outputs.overlay_dir);
+    : cfg_(cfg),
+      mon_(mon),
+      sink_(sink),
+      deadline_ns_(cfg.runtime.deterministic ? 0 : msToNs(cfg.runtime.decision_deadline_ms)),
+      madgwick_(cfg.imu.madgwick) {
+  const std::string graph_file = cfg_.file.empty() ? std::string("(built-in)") : cfg_.file;
+  const std::string calib_name = !cfg_.calibration.path.empty() ? cfg_.calibration.path
+                                 : cfg_.source.type == "euroc"  ? cfg_.source.path + "/stereo_calibration.yaml"
+                                                                : std::string("(simulator calibration)");
+  try {
+    rectifier_ = std::make_unique<stereo::Rectifier>(calib, cfg_.rectify);
+  } catch (const InputError& e) {
+    // The rectifier names the calibration field ("R", "K1", ...) or a rectify.* key.
+    throw InputError(e.field().rfind("rectify.", 0) == 0 ? graph_file : calib_name, e.field(), e.expected());
+  }
+  const auto& m = cfg_.matcher.matcher;
+  if (m.min_disparity + m.num_disparities >= rectifier_->geometry().size.width) {
+    throw InputError(graph_file, "matcher.num_disparities",
+                     fmt::format("expected min_disparity + num_disparities < the image width {}, got {} + {}",
+                                 rectifier_->geometry().size.width, m.min_disparity, m.num_disparities));
+  }
+  try {
+    matcher_ = stereo::makeMatcher(m);
+    cloud_ = std::make_unique<stereo::CloudBuilder>(rectifier_->geometry(), cfg_.grid.cloud);
+    grid_ = std::make_unique<terrain::TerrainGrid>(cfg_.grid.grid);
+  } catch (const InputError& e) {
+    std::string key = e.field();
+    if (key.rfind("cloud.", 0) == 0) key = "grid." + key.substr(6);
+    throw InputError(graph_file, key, e.expected());
+  } catch (const std::invalid_argument& e) {
+    throw InputError(graph_file, "grid", e.what());
+  }
+  R_cam0_rect_ = rectifier_->geometry().R_cam0_rect();
+  if (!cfg_.outputs.overlay_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(cfg_.outputs.overlay_dir, ec);
+    if (ec || !std::filesystem::is_directory(cfg_.outputs.overlay_dir)) {
+      throw InputError(graph_file, "outputs.overlay_dir",
+                       "expected a folder that can be created, got '" + cfg_.outputs.overlay_dir + "' (" + ec.message() + ")");
+    }
+  }
   build();
 }
 
@@ -72,9 +108,10 @@ void StereoGraph::build() {
 
   rectify_ = std::make_unique<tbb::flow::function_node<StereoFrame, RectifiedMsg>>(
       g_, unlimited, [this](const StereoFrame& f) {
+        mon_.enterGraph();
         RectifiedMsg m;
         m.hdr = headerOf(f);
-        runStage(mon_, sink_, Stage::Rectify, m, [&](RectifiedMsg& out) {
+        runStage(mon_, deadline_ns_, Stage::Rectify, m, [&](RectifiedMsg& out) {
           if (!f.left || !f.right || f.left->empty() || f.right->empty()) throw std::runtime_error("empty image");
           auto l = std::make_shared<cv::Mat>(), r = std::make_shared<cv::Mat>();
           rectifier_->rectify(*f.left, *f.right, *l, *r);
@@ -89,7 +126,7 @@ void StereoGraph::build() {
         DisparityMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
-        runStage(mon_, sink_, Stage::Match, m, [&](DisparityMsg& out) {
+        runStage(mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
           out.disparity = std::make_shared<const stereo::Disparity>(matcher_->compute(*in.left_rect, *in.right_rect));
           if (cfg_.matcher.inject_delay_ms > 0) {
             std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(cfg_.matcher.inject_delay_ms * 1000)));
@@ -103,12 +140,12 @@ void StereoGraph::build() {
         CloudMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
-        runStage(mon_, sink_, Stage::Cloud, m, [&](CloudMsg& out) {
-          const auto q = attitude_.at(in.hdr.t_sensor_ns, msToNs(cfg_.imu.attitude_tolerance_ms));
+        runStage(mon_, deadline_ns_, Stage::Cloud, m, [&](CloudMsg& out) {
+          const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
+          const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
           if (!q) return;  // no attitude: the decision will be UNKNOWN
           out.attitude_ok = true;
-          const Eigen::Matrix3d R_level_cam0 = levelFromWorldCam(q->toRotationMatrix());
-          out.R_level_rect = R_level_cam0 * rectifier_->geometry().R_cam0_rect();
+          out.R_level_rect = levelFromRect(*q, R_cam0_rect_);
           out.cloud = std::make_shared<const terrain::PointCloud>(cloud_->build(*in.disparity, out.R_level_rect));
         });
         return m;
@@ -121,11 +158,11 @@ void StereoGraph::build() {
         m.left_rect = in.left_rect;
         m.R_level_rect = in.R_level_rect;
         m.attitude_ok = in.attitude_ok;
-        runStage(mon_, sink_, Stage::Grid, m, [&](VerdictMsg& out) {
+        runStage(mon_, deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
           out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(*grid, cfg_.footprint));
-          out.height_m = out.verdict->height_m;
+          out.height_m = in.cloud->footprint_median_height_m;
           out.grid = std::move(grid);
         });
         return m;
@@ -141,9 +178,15 @@ void StereoGraph::build() {
         fin.stereo = in.verdict.get();
         fin.attitude_ok = in.attitude_ok;
         fin.error = in.hdr.error;
-        const fusion::FusedDecision d = fusion::fuse(fin, cfg_.fusion);
-        m.decision = d.decision;
-        m.reason = d.reason;
+        try {
+          const fusion::FusedDecision d = fusion::fuse(fin);
+          m.decision = d.decision;
+          m.reason = d.reason;
+        } catch (...) {
+          m.decision = Decision::Unknown;  // fail safe
+          m.reason = "error: decide";
+          mon_.error(Stage::Decide);
+        }
         if (in.verdict) {
           m.slope_deg = in.verdict->worst_slope_deg;
           m.roughness_m = in.verdict->worst_roughness_m;
@@ -158,7 +201,12 @@ void StereoGraph::build() {
       g_, serial, [this](const DecisionMsg& in) {
         const int64_t t0 = steadyNowNs();
         mon_.enter(Stage::Sink);
-        sink_.complete(in);
+        try {
+          sink_.complete(in);
+        } catch (...) {
+          mon_.error(Stage::Sink);  // a failing writer must not leak the frame's limiter slot
+        }
+        mon_.leaveGraph();
         admission_->release();
         mon_.leave(Stage::Sink, nsToMs(steadyNowNs() - t0));
         return continue_msg();

@@ -42,6 +42,7 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
   const float cy = static_cast<float>(geom_.K(1, 2));
   const float fb = static_cast<float>(f * geom_.baseline_m);
   const float roi = static_cast<float>(cfg_.roi_half_m);
+  const float fp = static_cast<float>(cfg_.footprint_half_m);
   const float max_r2 = static_cast<float>(cfg_.max_range_m * cfg_.max_range_m);
   // Range >= Z, so a disparity below fB / max_range can never be kept.
   const float d_min = std::max(0.0f, static_cast<float>(f * geom_.baseline_m / cfg_.max_range_m));
@@ -62,7 +63,7 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
   if (depths.size() < grid) depths.resize(grid);
   Eigen::Vector3f* out = pts_scratch.data();
   float* zout = depths.data();
-  size_t n = 0;
+  size_t n = 0, m = 0;  // points kept; of those, points in the footprint (their heights go to zout)
 
   for (int v = 0; v < rows; v += s) {
     const float* drow = disp.disp_px.ptr<float>(v);
@@ -76,19 +77,21 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
       const float xn = (static_cast<float>(u) - cx) * inv_f;
       const Eigen::Vector3f p = Z * (xn * c0 + row_base);
       const bool keep = ok_d & (std::abs(p.x()) <= roi) & (std::abs(p.y()) <= roi) & (p.squaredNorm() <= max_r2);
+      const bool in_fp = keep & (std::abs(p.x()) <= fp) & (std::abs(p.y()) <= fp);
       out[n] = p;
-      zout[n] = Z;
+      zout[m] = -p.z();
       n += keep ? 1 : 0;
+      m += in_fp ? 1 : 0;
     }
   }
   cloud.points_level.assign(out, out + n);
 
-  if (n > 0) {
-    float* const mid = zout + n / 2;
-    std::nth_element(zout, mid, zout + n);
+  if (m > 0) {
+    float* const mid = zout + m / 2;
+    std::nth_element(zout, mid, zout + m);
     double median = *mid;
-    if (n % 2 == 0) median = 0.5 * (median + *std::max_element(zout, mid));  // lower middle
-    cloud.median_depth_m = median;
+    if (m % 2 == 0) median = 0.5 * (median + *std::max_element(zout, mid));  // lower middle
+    cloud.footprint_median_height_m = median;
   }
   return cloud;
 }

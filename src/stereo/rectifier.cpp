@@ -61,7 +61,8 @@ Rectifier::Rectifier(const StereoCalibration& calib, const RectifyConfig& cfg) :
   if (!finiteMatx(calib.R)) throw InputError(kCalib, "R", "finite rotation matrix");
   {
     const cv::Matx33d RtR = calib.R.t() * calib.R;
-    if (cv::norm(RtR - cv::Matx33d::eye(), cv::NORM_INF) > 1e-6 || cv::determinant(calib.R) < 0) {
+    // Same tolerance as the calibration reader: hand-written matrices with 6 decimals must pass.
+    if (cv::norm(RtR - cv::Matx33d::eye(), cv::NORM_INF) > 1e-3 || cv::determinant(calib.R) < 0) {
       throw InputError(kCalib, "R", "proper rotation matrix (R^T R = I, det R = +1)");
     }
   }

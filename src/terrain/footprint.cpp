@@ -95,7 +95,6 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
   bool any_footprint = false;
   double min_cov = std::numeric_limits<double>::infinity();
   int worst_unsafe = -1, worst_unknown = -1;
-  double height_sum = 0, height_n = 0;
   for (size_t i = 0; i < n; ++i) {
     const Cell& c = grid.cells[i];
     evals[i] = classify(c, cfg);
@@ -106,8 +105,6 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
     if (!in) continue;
     any_footprint = true;
     if (c.fit.ok) {
-      height_sum += -c.fit.mean_z_m * static_cast<double>(c.fit.count);
-      height_n += static_cast<double>(c.fit.count);
       v.worst_slope_deg = std::max(v.worst_slope_deg, c.fit.slope_deg);
       v.worst_roughness_m = std::max(v.worst_roughness_m, c.fit.roughness_m);
     }
@@ -129,7 +126,6 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
     }
   }
   v.min_coverage = std::isfinite(min_cov) ? min_cov : std::numeric_limits<double>::quiet_NaN();
-  v.height_m = height_n > 0 ? height_sum / height_n : std::numeric_limits<double>::quiet_NaN();
 
   if (!any_footprint) {
     v.safety = CellSafety::Unknown;

@@ -58,6 +58,16 @@ TEST(AttitudeBuffer, SlerpsBetweenSamples) {
   EXPECT_FALSE(buf.at(-1, 1'000'000).has_value());
 }
 
+TEST(AttitudeBuffer, NoInterpolationAcrossADropout) {
+  lz::imu::AttitudeBuffer buf(16);
+  buf.push(0, aboutZ(0.0));
+  buf.push(5, aboutZ(0.01));
+  buf.push(500, aboutZ(0.5));  // 495 ns without samples
+  EXPECT_TRUE(buf.at(3, 0, 10).has_value());
+  EXPECT_FALSE(buf.at(250, 0, 10).has_value());
+  EXPECT_TRUE(buf.at(250, 0).has_value());  // no gap limit given
+}
+
 TEST(AttitudeBuffer, RingForgetsTheOldestAndIgnoresNonIncreasingTime) {
   const size_t cap = 8;
   lz::imu::AttitudeBuffer buf(cap);

@@ -59,6 +59,7 @@ void expectAbortEveryFrame(const std::vector<std::string>& sets) {
   EXPECT_EQ(t.abort, t.frames) << "first LAND: " << t.first_bad;
   for (const auto& d : run.decisions) {
     ASSERT_EQ(d.truth.footprint_safe, 0) << "the simulator says this scene is unsafe";
+    EXPECT_NE(d.decision, Decision::Land) << "not even during warm-up: " << lz::pipeline::toJsonLine(d);
   }
 }
 

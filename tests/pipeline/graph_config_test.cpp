@@ -45,6 +45,25 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   EXPECT_DOUBLE_EQ(c.sim.trajectory.end_alt_m, 1.5);
 }
 
+TEST(GraphConfig, BuiltInDefaultIsTheSimDescentGraph) {
+  // lz-pipeline without --graph runs the built-in defaults; graphs/sim-descent.yaml spells them out.
+  auto body = [](const lz::pipeline::GraphConfig& c) {
+    std::ostringstream os;
+    lz::pipeline::printGraphConfig(c, os);
+    const std::string s = os.str();
+    return s.substr(s.find('\n') + 1);  // drop the header line naming the file
+  };
+  const auto file = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent.yaml");
+  EXPECT_EQ(body(graphFrom("{}")), body(file));
+}
+
+TEST(GraphConfig, FootprintMustBeWholeCells) {
+  // With 0.4 m cells a 1 m footprint would leave the cells straddling its edge unchecked.
+  EXPECT_THROW(graphFrom("grid: {cell_size_m: 0.4}"), lz::InputError);
+  EXPECT_THROW(graphFrom("footprint: {size_m: 1.5}"), lz::InputError);  // 3 cells: not centred on a corner
+  EXPECT_NO_THROW(graphFrom("grid: {cell_size_m: 0.25}"));
+}
+
 TEST(GraphConfig, ValuesAreApplied) {
   const auto cfg = graphFrom("matcher: {num_disparities: 64, block_size: 11}\nruntime: {decision_deadline_ms: 80}\n"
                              "sim: {scene: {type: box}}");

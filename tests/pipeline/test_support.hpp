@@ -15,6 +15,7 @@ struct Run {
   pipeline::RunResult result;
   uint64_t offered = 0, admitted = 0, dropped = 0, late = 0, deadline_aborts = 0, bad_frames = 0;
   int max_in_flight_seen = 0;
+  int max_in_graph_seen = 0;
 };
 
 inline Run runPipeline(const pipeline::GraphConfig& cfg, capture::Source& src) {
@@ -29,6 +30,7 @@ inline Run runPipeline(const pipeline::GraphConfig& cfg, capture::Source& src) {
   r.deadline_aborts = m.deadline_aborts;
   r.bad_frames = m.bad_frames;
   r.max_in_flight_seen = m.max_in_flight_seen;
+  r.max_in_graph_seen = m.max_in_graph_seen;
   return r;
 }
 

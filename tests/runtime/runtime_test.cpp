@@ -80,12 +80,16 @@ TEST(Runtime, OverloadKeepsInFlightBoundedDropsCountedMemoryFlat) {
 
   const double decided_rate = static_cast<double>(run.decisions.size()) / run.result.elapsed_s;
   const double offered_rate = static_cast<double>(run.offered) / run.result.elapsed_s;
-  std::printf("offered %.1f Hz, decided %.1f Hz, admitted %lu, dropped %lu, max in flight %d over %.1f s\n",
+  std::printf("offered %.1f Hz, decided %.1f Hz, admitted %lu, dropped %lu, max in flight %d (in graph %d) over %.1f s\n",
               offered_rate, decided_rate, static_cast<unsigned long>(run.admitted),
-              static_cast<unsigned long>(run.dropped), run.max_in_flight_seen, run.result.elapsed_s);
+              static_cast<unsigned long>(run.dropped), run.max_in_flight_seen, run.max_in_graph_seen,
+              run.result.elapsed_s);
   EXPECT_GE(run.result.elapsed_s, 19.0);
   EXPECT_GE(offered_rate, 1.8 * decided_rate) << "the source must run at about twice the pipeline's rate";
   EXPECT_LE(run.max_in_flight_seen, cfg.runtime.max_in_flight);
+  // Counted by the node adapters, independently of the limiter: frames between rectify and sink.
+  EXPECT_LE(run.max_in_graph_seen, cfg.runtime.max_in_flight);
+  EXPECT_GE(run.max_in_graph_seen, 1);
   EXPECT_GT(run.dropped, run.offered / 3);
   EXPECT_EQ(run.dropped + run.decisions.size(), run.offered) << "every frame is decided or counted as dropped";
   // Memory after warm-up (the first 3 s) stays within 10%.
@@ -95,8 +99,10 @@ TEST(Runtime, OverloadKeepsInFlightBoundedDropsCountedMemoryFlat) {
     lo = std::min(lo, rss[i]);
     hi = std::max(hi, rss[i]);
   }
-  std::printf("RSS after warm-up: %ld..%ld kB\n", lo, hi);
+  std::printf("RSS after warm-up: %ld..%ld kB (growth %ld kB)\n", lo, hi, hi - lo);
   EXPECT_LE(static_cast<double>(hi), 1.10 * static_cast<double>(lo));
+  // Most of the RSS is the pre-rendered frames; what the graph itself adds must not grow either.
+  EXPECT_LT(hi - lo, 16 * 1024) << "more than 16 MB of growth after warm-up";
 }
 
 }  // namespace

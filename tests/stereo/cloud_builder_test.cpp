@@ -45,7 +45,7 @@ TEST(CloudBuilder, ConstantDisparityIsAFlatGroundBelow) {
   const double Z = g.K(0, 0) * g.baseline_m / d;  // 2 m
   const auto cloud = CloudBuilder(g, cfg).build(constant(g.size, d), downLooking());
   ASSERT_EQ(cloud.points_level.size(), g.size.area());
-  EXPECT_NEAR(cloud.median_depth_m, Z, 1e-5);
+  EXPECT_NEAR(cloud.footprint_median_height_m, Z, 1e-5);
   EXPECT_DOUBLE_EQ(cloud.expected_density_k, g.K(0, 0) * g.K(0, 0));
   for (const auto& p : cloud.points_level) ASSERT_NEAR(p.z(), -Z, 1e-5);
   // Pixel (u, v) maps to x = (u - cx) Z / f and level y = -(v - cy) Z / f.
@@ -127,22 +127,31 @@ TEST(CloudBuilder, RoiAndRangeFilters) {
   for (const auto& p : c2.points_level) ASSERT_LE(p.norm(), 2.2f + 1e-5f);
 }
 
-TEST(CloudBuilder, MedianDepthOfKeptPoints) {
+TEST(CloudBuilder, FootprintMedianHeightOfKeptPoints) {
   const RectifiedGeometry g = geometry();
   CloudConfig cfg;
   cfg.pixel_stride = 1;
   cfg.roi_half_m = 100;
+  cfg.footprint_half_m = 100;
   Disparity disp = constant(g.size, 50.f);                    // 1 m
   disp.disp_px.rowRange(0, g.size.height / 4).setTo(10.f);     // 5 m: a quarter of the image
-  const auto cloud = CloudBuilder(g, cfg).build(disp, Eigen::Matrix3d::Identity());
-  EXPECT_NEAR(cloud.median_depth_m, 1.0, 1e-6);
+  const auto cloud = CloudBuilder(g, cfg).build(disp, downLooking());
+  EXPECT_NEAR(cloud.footprint_median_height_m, 1.0, 1e-6);
   disp.disp_px.rowRange(0, 3 * g.size.height / 4).setTo(10.f);
-  EXPECT_NEAR(CloudBuilder(g, cfg).build(disp, Eigen::Matrix3d::Identity()).median_depth_m, 5.0, 1e-5);
-  // Nothing valid: empty cloud, median 0.
+  EXPECT_NEAR(CloudBuilder(g, cfg).build(disp, downLooking()).footprint_median_height_m, 5.0, 1e-5);
+  // Only footprint points count: a small footprint under the camera sees the 1 m rows near the
+  // principal point when they are the centre of the image.
+  Disparity centre = constant(g.size, 10.f);                  // 5 m everywhere ...
+  centre.disp_px.rowRange(g.size.height / 2 - 10, g.size.height / 2 + 10).setTo(50.f);  // ... 1 m band
+  cfg.footprint_half_m = 0.01;
+  EXPECT_NEAR(CloudBuilder(g, cfg).build(centre, downLooking()).footprint_median_height_m, 1.0, 1e-5);
+  cfg.footprint_half_m = 100;
+  EXPECT_NEAR(CloudBuilder(g, cfg).build(centre, downLooking()).footprint_median_height_m, 5.0, 1e-5);
+  // Nothing valid: empty cloud, median NaN.
   disp.valid.setTo(0);
-  const auto empty = CloudBuilder(g, cfg).build(disp, Eigen::Matrix3d::Identity());
+  const auto empty = CloudBuilder(g, cfg).build(disp, downLooking());
   EXPECT_TRUE(empty.points_level.empty());
-  EXPECT_EQ(empty.median_depth_m, 0.0);
+  EXPECT_TRUE(std::isnan(empty.footprint_median_height_m));
 }
 
 TEST(CloudBuilder, BadConfigAndInputThrow) {

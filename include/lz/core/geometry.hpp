@@ -11,6 +11,10 @@ namespace lz {
 /// Degenerate when cam x points straight up or down (never in a landing); then x_L falls back to cam y.
 Eigen::Matrix3d levelFromWorldCam(const Eigen::Matrix3d& R_world_cam);
 
+/// Gravity alignment of the rectified left camera: R_level_rect = levelFromWorldCam(R_world_cam0) *
+/// R_cam0_rect, from the IMU attitude q_world_cam0 (body = cam0) and the rectification rotation.
+Eigen::Matrix3d levelFromRect(const Eigen::Quaterniond& q_world_cam0, const Eigen::Matrix3d& R_cam0_rect);
+
 /// Tilt angle between two attitudes' gravity directions (degrees): the error that matters for slope.
 double tiltErrorDeg(const Eigen::Matrix3d& R_world_a, const Eigen::Matrix3d& R_world_b);
 

@@ -2,7 +2,7 @@
 // One decision per frame from the cues. Until the monocular cue lands (issue 4) the stereo cue
 // decides alone; the rules already keep the safety order: anything not vouched for is not LAND.
 //   stage error        -> UNKNOWN "error: ..."
-//   no attitude        -> UNKNOWN "imu: no attitude" (when required)
+//   no attitude        -> UNKNOWN "imu: no attitude" (the cloud cannot be levelled)
 //   stereo Unsafe      -> ABORT   "stereo: <worst>"
 //   stereo Unknown     -> UNKNOWN "stereo: <why>"
 //   stereo Safe        -> LAND    "stereo: ok"
@@ -19,15 +19,11 @@ struct FusionInput {
   std::string error;                               ///< non-empty: a stage failed on this frame
 };
 
-struct FusionRulesConfig {
-  bool require_attitude = true;  ///< no attitude => UNKNOWN
-};
-
 struct FusedDecision {
   Decision decision = Decision::Unknown;
   std::string reason;
 };
 
-FusedDecision fuse(const FusionInput& in, const FusionRulesConfig& cfg);
+FusedDecision fuse(const FusionInput& in);
 
 }  // namespace lz::fusion

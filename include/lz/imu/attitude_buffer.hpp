@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -23,8 +24,10 @@ class AttitudeBuffer {
   /// Writer only. t_ns must increase; a non-increasing t_ns is ignored.
   void push(int64_t t_ns, const Eigen::Quaterniond& q_world_body);
   /// Any thread. Between two stored samples: slerp. Newer than the newest by <= tolerance_ns:
-  /// the newest. Otherwise (older than the oldest still stored, too new, empty): nullopt.
-  std::optional<Eigen::Quaterniond> at(int64_t t_ns, int64_t tolerance_ns) const;
+  /// the newest. Otherwise (older than the oldest still stored, too new, empty, or the two samples
+  /// around t further apart than max_gap_ns: an IMU dropout): nullopt.
+  std::optional<Eigen::Quaterniond> at(int64_t t_ns, int64_t tolerance_ns,
+                                       int64_t max_gap_ns = std::numeric_limits<int64_t>::max()) const;
   int64_t newestTimeNs() const;   ///< 0 if empty
   size_t capacity() const { return slots_.size(); }
 

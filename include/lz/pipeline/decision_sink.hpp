@@ -47,8 +47,9 @@ class DecisionSink {
   ~DecisionSink();
 
   void registerFrame(uint64_t seq, int64_t t_ns, const FrameTruth& truth);
-  /// The frame was replaced by a newer one before admission.
-  void supersede(uint64_t seq);
+  /// The frame was replaced by a newer one before admission. False if it had already been decided
+  /// (its deadline ABORT is out), so it is not a drop.
+  bool supersede(uint64_t seq);
   /// True while the frame still waits for a decision (not expired, not superseded).
   bool pending(uint64_t seq) const;
   /// A result from the graph. False if it came too late (dropped).

@@ -5,7 +5,6 @@
 #include <string>
 #include <vector>
 
-#include "lz/fusion/fusion_rules.hpp"
 #include "lz/imu/madgwick_filter.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/cloud_builder.hpp"
@@ -68,7 +67,6 @@ struct GraphConfig {
   ImuStageConfig imu;
   GridStageConfig grid;
   terrain::FootprintConfig footprint;
-  fusion::FusionRulesConfig fusion;
   RuntimeConfig runtime;
   OutputsConfig outputs;
 };

@@ -70,8 +70,19 @@ class LatencyMonitor {
   std::atomic<uint64_t> expired_skips{0};      ///< stage runs skipped because the frame had expired
   std::atomic<uint64_t> imu_samples{0};
   std::atomic<uint64_t> imu_dropped{0};
-  std::atomic<int> in_flight{0};
+  std::atomic<int> in_flight{0};              ///< the limiter's count
   std::atomic<int> max_in_flight_seen{0};
+  /// Frames between entering the rectify node and leaving the sink, counted by the node adapters
+  /// themselves (an independent check on the limiter).
+  std::atomic<int> in_graph{0};
+  std::atomic<int> max_in_graph_seen{0};
+  void enterGraph() {
+    const int now = in_graph.fetch_add(1) + 1;
+    int seen = max_in_graph_seen.load();
+    while (now > seen && !max_in_graph_seen.compare_exchange_weak(seen, now)) {
+    }
+  }
+  void leaveGraph() { in_graph.fetch_sub(1); }
 
   /// One line for the live log.
   std::string liveLine(double elapsed_s) const;

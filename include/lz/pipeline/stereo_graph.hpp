@@ -54,6 +54,8 @@ class StereoGraph {
   const GraphConfig cfg_;
   LatencyMonitor& mon_;
   DecisionSink& sink_;
+  const int64_t deadline_ns_;            // 0 = no deadlines (deterministic)
+  Eigen::Matrix3d R_cam0_rect_ = Eigen::Matrix3d::Identity();
   std::unique_ptr<stereo::Rectifier> rectifier_;
   std::unique_ptr<stereo::StereoMatcher> matcher_;
   std::unique_ptr<stereo::CloudBuilder> cloud_;

@@ -12,6 +12,7 @@ namespace lz::stereo {
 struct CloudConfig {
   int pixel_stride = 2;          ///< use every n-th pixel in x and y
   double roi_half_m = 1.5;       ///< keep points with |x|,|y| <= this in the level frame
+  double footprint_half_m = 0.5; ///< points with |x|,|y| <= this give footprint_median_height_m
   double max_range_m = 20.0;     ///< drop points farther than this
 };
 

@@ -26,8 +26,6 @@ struct StereoVerdict {
   /// Lowest valid/expected ratio over footprint cells (a cell without points counts as 0; cells
   /// without an expected count are skipped); NaN when no footprint cell has one.
   double min_coverage = 0;
-  /// Mean height of the footprint's points below the camera (point-weighted; NaN without a fit).
-  double height_m = 0;
   std::string reason;              ///< e.g. "slope 21.3 deg > 10", "coverage 0.05 < 0.3"
   std::vector<CellSafety> cells;   ///< per grid cell (same order as GridResult::cells)
   std::vector<bool> in_footprint;  ///< per grid cell
