@@ -91,4 +91,22 @@ TEST(Replay, TruncatedPngIsCountedAndSkipped) {
   EXPECT_NE(out.find(victim.filename().string()), std::string::npos) << out;
 }
 
+TEST(Replay, WithoutImuNothingLands) {
+  // The same box-free flight with the IMU log emptied: the cloud cannot be levelled, so every
+  // decision is UNKNOWN "imu: no attitude", never LAND.
+  lz::test::TempDir dir("noimu");
+  writeDataset(dir.path);
+  {
+    std::ofstream imu(dir.path / "mav0/imu0/data.csv", std::ios::trunc);
+    imu << "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
+           "a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+  }
+  const auto run = lz::test::runPipeline(replayConfig(dir.path));
+  ASSERT_EQ(run.decisions.size(), static_cast<size_t>(kFrames));
+  for (const auto& d : run.decisions) {
+    EXPECT_EQ(d.decision, lz::Decision::Unknown) << lz::pipeline::toJsonLine(d);
+    EXPECT_EQ(d.reason, "imu: no attitude");
+  }
+}
+
 }  // namespace

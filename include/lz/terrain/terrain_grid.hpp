@@ -1,6 +1,7 @@
 #pragma once
 // Cuts a level-frame cloud into square cells centred on the point under the drone and fits a plane
-// per cell. Level frame: origin at the camera, z up (lz/core/geometry.hpp). Single-threaded.
+// per cell. Level frame: origin at the camera, z up (lz/core/geometry.hpp). No shared state:
+// evaluate() is const and may run on several frames at once.
 #include <vector>
 
 #include "lz/terrain/cell_plane_fit.hpp"
