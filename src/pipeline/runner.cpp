@@ -61,19 +61,23 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     f.truth = ev.truth;
     return f;
   };
+  // Hands one event to the graph. Never blocks on graph work.
+  auto dispatch = [&](capture::SourceEvent& ev) {
+    if (ev.kind == capture::SourceEvent::Kind::Imu) {
+      graph->submitImu(ev.imu);
+    } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
+      graph->admission().offer(toFrame(ev));
+    } else {
+      mon_.bad_frames.fetch_add(1);
+      if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
+    }
+  };
 
   if (det) {
     capture::SourceEvent ev;
     while (source.next(ev)) {
       arena.execute([&] {
-        if (ev.kind == capture::SourceEvent::Kind::Imu) {
-          graph->submitImu(ev.imu);
-        } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
-          graph->admission().offer(toFrame(ev));
-        } else {
-          mon_.bad_frames.fetch_add(1);
-          if (log) *log << "lz: skipped bad frame: " << ev.error << "\n";
-        }
+        dispatch(ev);
         graph->graph().wait_for_all();
       });
     }
@@ -125,14 +129,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
               std::this_thread::sleep_for(std::chrono::microseconds(200));
             }
           }
-          if (ev.kind == capture::SourceEvent::Kind::Imu) {
-            graph->submitImu(ev.imu);
-          } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
-            graph->admission().offer(toFrame(ev));
-          } else {
-            mon_.bad_frames.fetch_add(1);
-            if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
-          }
+          dispatch(ev);
         }
       } catch (...) {
         producer_error = std::current_exception();  // rethrown on the calling thread below

@@ -10,17 +10,12 @@
 #include <string>
 
 #include "lz/core/error.hpp"
+#include "lz/sim/seed.hpp"
 
 namespace lz::sim {
 
 namespace {
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 /// A tiny per-row generator: splitmix64 stream, Gaussian by the Irwin-Hall sum of four 16-bit
 /// uniforms (unit variance, tails cut at +-3.46 sigma; plenty for sensor noise, and fast).

@@ -9,6 +9,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include "lz/core/error.hpp"
+#include "lz/sim/seed.hpp"
 
 namespace lz::sim {
 
@@ -17,12 +18,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 /// A smooth, monotonic log2 for positive normal doubles, within 0.01 (texture level of detail only;
 /// avoids a libm call): exponent + a quadratic in the mantissa, exact at powers of two.

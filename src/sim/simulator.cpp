@@ -6,17 +6,11 @@
 #include <stdexcept>
 
 #include "lz/core/error.hpp"
+#include "lz/sim/seed.hpp"
 
 namespace lz::sim {
 
 namespace {
-
-uint64_t splitmix64(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31);
-}
 
 /// A sub-seed for one purpose (stream) of the master seed.
 uint64_t subSeed(uint64_t seed, uint64_t stream) { return splitmix64(seed ^ splitmix64(stream + 0x51A1ULL)); }
