@@ -87,13 +87,16 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
   out += fmt::format("== lz summary: {:.2f} s, {} frames offered, {} admitted, {:.2f} decisions/s ==\n",
                      elapsed_s, frames_offered.load(), frames_admitted.load(),
                      elapsed_s > 0 ? static_cast<double>(decisions.load()) / elapsed_s : 0.0);
-  out += fmt::format("{:<10} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>6}\n", "node", "count", "mean", "p50",
-                     "p90", "p99", "max", "errors");
+  out += fmt::format("{:<10} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>6} {:>6}   (latency in ms)\n", "node", "count",
+                     "mean", "p50", "p90", "p99", "max", "errors", "max_q");
   for (int i = 0; i < kStages; ++i) {
     const auto s = series_[static_cast<size_t>(i)].summary();
-    out += fmt::format("{:<10} {:>7} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>6}\n",
-                       stageName(static_cast<Stage>(i)), s.count, s.mean_ms, s.p50_ms, s.p90_ms, s.p99_ms,
-                       s.max_ms, errors_[static_cast<size_t>(i)].load());
+    const auto st = static_cast<Stage>(i);
+    const bool chain = st != Stage::Overlay && st != Stage::Imu;
+    out += fmt::format("{:<10} {:>7} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>6} {:>6}\n", stageName(st),
+                       s.count, s.mean_ms, s.p50_ms, s.p90_ms, s.p99_ms, s.max_ms,
+                       errors_[static_cast<size_t>(i)].load(),
+                       chain ? std::to_string(max_queue_[static_cast<size_t>(i)].load()) : std::string("-"));
   }
   const auto e = endToEnd();
   out += fmt::format("{:<10} {:>7} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f}  (capture -> decision, ms)\n",

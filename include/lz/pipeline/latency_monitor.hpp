@@ -38,7 +38,14 @@ class LatencyMonitor {
  public:
   static constexpr int kStages = static_cast<int>(Stage::kCount);
 
-  void enter(Stage s) { started_[idx(s)].fetch_add(1, std::memory_order_relaxed); }
+  /// A stage starts on an item; records the queue depth it saw (items waiting, this one included).
+  void enter(Stage s) {
+    const int64_t depth = queueDepth(s);
+    int64_t seen = max_queue_[idx(s)].load(std::memory_order_relaxed);
+    while (depth > seen && !max_queue_[idx(s)].compare_exchange_weak(seen, depth)) {
+    }
+    started_[idx(s)].fetch_add(1, std::memory_order_relaxed);
+  }
   void leave(Stage s, double ms) {
     finished_[idx(s)].fetch_add(1, std::memory_order_relaxed);
     series_[idx(s)].add(ms);
@@ -51,6 +58,7 @@ class LatencyMonitor {
   uint64_t started(Stage s) const { return started_[idx(s)].load(); }
   uint64_t finished(Stage s) const { return finished_[idx(s)].load(); }
   uint64_t errors(Stage s) const { return errors_[idx(s)].load(); }
+  int64_t maxQueueDepth(Stage s) const { return max_queue_[idx(s)].load(); }
   LatencySeries::Summary stage(Stage s) const { return series_[idx(s)].summary(); }
   LatencySeries::Summary endToEnd() const { return e2e_.summary(); }
 
@@ -94,6 +102,7 @@ class LatencyMonitor {
   std::array<std::atomic<uint64_t>, kStages> started_{};
   std::array<std::atomic<uint64_t>, kStages> finished_{};
   std::array<std::atomic<uint64_t>, kStages> errors_{};
+  std::array<std::atomic<int64_t>, kStages> max_queue_{};
   std::array<LatencySeries, kStages> series_;
   LatencySeries e2e_;
 };
