@@ -35,7 +35,15 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "override a graph key, e.g. --set matcher.num_disparities=64 (repeatable)");
   app.add_flag("--quiet,-q", quiet, "no effective-config print and no live stats line");
   app.add_flag("--print-config", print_only, "print the effective config and exit");
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit codes: 0 ok; 2 bad input or config (the message names the file and the key); 1 internal error.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the problem
+    return 2;
+  }
 
   try {
     lz::pipeline::GraphConfig cfg = graph_file.empty()

@@ -30,7 +30,15 @@ int main(int argc, char** argv) {
                "also write per-pixel ground truth in the rectified left geometry: mav0/gt0/depth/<t>.png "
                "(uint16 millimetres, 0 = no surface) and mav0/gt0/disparity/<t>.png (uint16, pixels x 256, "
                "KITTI style, 0 = unknown)");
-  CLI11_PARSE(app, argc, argv);
+  app.footer("Exit codes: 0 ok; 2 bad input or config (the message names the file and the key); 1 internal error.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);  // prints the problem
+    return 2;
+  }
   try {
     const auto cfg = graph_file.empty() ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
                                         : lz::pipeline::loadGraphConfig(graph_file, sets);

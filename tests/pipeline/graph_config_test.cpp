@@ -156,6 +156,9 @@ TEST(GraphConfig, BinaryExitsTwoOnBadGraphFiles) {
     EXPECT_NE(out.find(c.must_contain), std::string::npos) << out;
   }
   std::string out;
+  EXPECT_EQ(lz::test::runCommand(lz::test::binary("lz-pipeline") + " --graph /nonexistent/g.yaml", out), 2);
+  EXPECT_NE(out.find("/nonexistent/g.yaml"), std::string::npos) << out;
+  EXPECT_EQ(lz::test::runCommand(lz::test::binary("lz-pipeline") + " --frames=-3", out), 2) << out;
   EXPECT_EQ(lz::test::runCommand(lz::test::binary("lz-pipeline") + " --help", out), 0);
   for (const char* flag : {"--graph", "--frames", "--overlay-dir", "--threads", "--deterministic"}) {
     EXPECT_NE(out.find(flag), std::string::npos) << flag;
