@@ -26,7 +26,7 @@ foreach(dir ${test_dirs})
         LZ_BINARY_DIR="${PROJECT_BINARY_DIR}")
       lz_warnings(${exe})
       if(module STREQUAL "pipeline")
-        add_dependencies(${exe} lz-pipeline lz-sim)  # tests run the real binaries too
+        add_dependencies(${exe} lz-pipeline lz-sim lz-eval lz-calibrate)  # tests run the real binaries too
       endif()
       if(module STREQUAL "runtime")
         # Deadline, heartbeat and memory checks measure wall-clock behaviour: run them alone.

@@ -1,4 +1,4 @@
-foreach(app lz-pipeline lz-sim)
+foreach(app lz-pipeline lz-sim lz-eval lz-calibrate)
   string(REPLACE "-" "_" stem ${app})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stem}_main.cpp)
     add_executable(${app} ${stem}_main.cpp)

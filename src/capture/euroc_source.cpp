@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 
 #include "lz/core/error.hpp"
-#include "lz/io/calibration_io.hpp"
+#include "lz/io/kalibr.hpp"
 
 namespace lz::capture {
 
@@ -14,7 +14,7 @@ EurocSource::EurocSource(const std::string& root, const std::string& calibration
     throw InputError(root, "stereo_calibration.yaml",
                      "expected a calibration in the dataset folder or calibration.path in the graph file");
   }
-  calib_ = io::readStereoCalibration(cal);
+  calib_ = io::readAnyStereoCalibration(cal);
   n_frames_ = reader_.frames().size();
   if (max_frames > 0 && max_frames < n_frames_) n_frames_ = max_frames;
 }

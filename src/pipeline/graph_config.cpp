@@ -92,7 +92,7 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
   });
   b.section("matcher", [&](ConfigBinder& c) {
     auto& m = g.matcher.matcher;
-    c.choice("type", m.type, {"bm"}, "stereo matcher");
+    c.choice("type", m.type, {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc"}, "stereo matcher");
     c.field("num_disparities", m.num_disparities, 16, 256, "search range (multiple of 16)");
     c.field("min_disparity", m.min_disparity, 0, 256, "smallest disparity searched");
     c.field("block_size", m.block_size, 5, 51, "matching window (odd)");
@@ -102,6 +102,13 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("speckle_range", m.speckle_range, 0, 64, "speckle disparity variation");
     c.field("pre_filter_cap", m.pre_filter_cap, 1, 63, "pre-filter cap");
     c.field("disp12_max_diff", m.disp12_max_diff, -1, 64, "left-right check tolerance (-1 = off)");
+    c.choice("sgbm_mode", m.sgbm_mode, {"sgbm", "hh", "sgbm_3way", "hh4"}, "SGBM variant (sgbm types)");
+    c.field("p1", m.p1, 0, 1000000, "SGBM penalty for 1 px steps (0 = 8 * block_size^2)");
+    c.field("p2", m.p2, 0, 1000000, "SGBM penalty for larger steps, > p1 (0 = 32 * block_size^2)");
+    c.field("wls_lambda", m.wls_lambda, 0, 1e6, "WLS regularisation (wls types)");
+    c.field("wls_sigma", m.wls_sigma, 0.01, 100, "WLS edge sensitivity (wls types)");
+    c.field("lrc_max_diff_px", m.lrc_max_diff_px, 0, 64, "left-right check tolerance in pixels (wls types)");
+    c.field("min_confidence", m.min_confidence, 0, 254, "minimum WLS confidence 0..255 for a valid pixel (wls types)");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
   });
   b.section("imu", [&](ConfigBinder& c) {

@@ -12,7 +12,7 @@
 #include "lz/capture/euroc_source.hpp"
 #include "lz/capture/sim_source.hpp"
 #include "lz/core/time.hpp"
-#include "lz/io/calibration_io.hpp"
+#include "lz/io/kalibr.hpp"
 #include "lz/pipeline/stereo_graph.hpp"
 
 namespace lz::pipeline {
@@ -30,7 +30,7 @@ PipelineRunner::PipelineRunner(const GraphConfig& cfg) : cfg_(cfg) {}
 RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& writer, std::ostream* log) {
   const StereoCalibration calib = cfg_.calibration.path.empty() || cfg_.source.type == "euroc"
                                       ? source.calibration()
-                                      : io::readStereoCalibration(cfg_.calibration.path);
+                                      : io::readAnyStereoCalibration(cfg_.calibration.path);
   const bool det = cfg_.runtime.deterministic;
   const int64_t deadline_ns = det ? 0 : msToNs(cfg_.runtime.decision_deadline_ms);
   DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, writer);

@@ -7,29 +7,9 @@
 
 namespace lz::stereo {
 
-namespace {
-
-void require(bool ok, const char* key, const std::string& expected) {
-  if (!ok) throw InputError("matcher", std::string("matcher.") + key, expected);
-}
-
-void validate(const MatcherConfig& c) {
-  require(c.num_disparities >= 16 && c.num_disparities <= 256 && c.num_disparities % 16 == 0, "num_disparities",
-          "a multiple of 16 in [16, 256]");
-  require(c.min_disparity >= 0 && c.min_disparity <= 256, "min_disparity", "an integer in [0, 256]");
-  require(c.block_size >= 5 && c.block_size <= 51 && c.block_size % 2 == 1, "block_size", "an odd integer in [5, 51]");
-  require(c.texture_threshold >= 0, "texture_threshold", "an integer >= 0");
-  require(c.uniqueness_ratio >= 0 && c.uniqueness_ratio <= 100, "uniqueness_ratio", "a percentage in [0, 100]");
-  require(c.speckle_window >= 0, "speckle_window", "an integer >= 0 (0 = off)");
-  require(c.speckle_range >= 0, "speckle_range", "an integer >= 0");
-  require(c.pre_filter_cap >= 1 && c.pre_filter_cap <= 63, "pre_filter_cap", "an integer in [1, 63]");
-  require(c.disp12_max_diff >= -1, "disp12_max_diff", "an integer >= -1 (-1 = off)");
-}
-
-}  // namespace
 
 BlockMatcher::BlockMatcher(const MatcherConfig& cfg) : cfg_(cfg) {
-  validate(cfg_);
+  validateMatcherConfig(cfg_);
   bm_ = cv::StereoBM::create(cfg_.num_disparities, cfg_.block_size);
   bm_->setMinDisparity(cfg_.min_disparity);
   bm_->setTextureThreshold(cfg_.texture_threshold);

@@ -9,46 +9,18 @@
 #include <vector>
 
 #include "lz/core/error.hpp"
+#include "stereo/stereo_test_util.hpp"
 #include "lz/stereo/block_matcher.hpp"
 
 namespace {
 
+using lz::test::medianOf;
+using lz::test::shiftLeft;
+using lz::test::texture;
+
 using lz::stereo::BlockMatcher;
 using lz::stereo::Disparity;
 using lz::stereo::MatcherConfig;
-
-// Smooth random texture (blurred noise), CV_8U.
-cv::Mat texture(cv::Size size, uint64_t seed, double blur = 1.2) {
-  cv::Mat img(size, CV_8UC1);
-  cv::RNG rng(seed);
-  rng.fill(img, cv::RNG::UNIFORM, 0, 256);
-  cv::GaussianBlur(img, img, cv::Size(0, 0), blur);
-  cv::normalize(img, img, 0, 255, cv::NORM_MINMAX);
-  return img;
-}
-
-// The right image of a fronto-parallel scene at constant disparity d: right(x) = left(x + d).
-cv::Mat shiftLeft(const cv::Mat& left, int d) {
-  cv::Mat right(left.size(), left.type(), cv::Scalar(0));
-  left.colRange(d, left.cols).copyTo(right.colRange(0, left.cols - d));
-  return right;
-}
-
-double medianOf(std::vector<float> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
-
-std::string keyOf(const MatcherConfig& cfg) {
-  try {
-    auto m = lz::stereo::makeMatcher(cfg);
-  } catch (const lz::InputError& e) {
-    EXPECT_EQ(e.file(), "matcher");
-    EXPECT_NE(std::string(e.what()).find(e.field()), std::string::npos);
-    return e.field();
-  }
-  return "no error";
-}
 
 TEST(BlockMatcher, ConstantShiftGivesThatDisparityAndUniformPatchIsInvalid) {
   const int d = 20;
@@ -141,11 +113,11 @@ TEST(BlockMatcher, BadInputImagesThrow) {
 }
 
 TEST(BlockMatcher, ConfigValidationNamesTheKey) {
-  EXPECT_EQ(keyOf(MatcherConfig{}), "no error");
+  EXPECT_EQ(lz::test::rejectedKey(MatcherConfig{}), "no error");
   auto with = [](auto set) {
     MatcherConfig c;
     set(c);
-    return keyOf(c);
+    return lz::test::rejectedKey(c);
   };
   EXPECT_EQ(with([](MatcherConfig& c) { c.type = "sgbm_magic"; }), "matcher.type");
   EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 100; }), "matcher.num_disparities");

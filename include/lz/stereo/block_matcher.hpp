@@ -12,6 +12,8 @@ class BlockMatcher : public StereoMatcher {
   explicit BlockMatcher(const MatcherConfig& cfg);
   Disparity compute(const cv::Mat& left, const cv::Mat& right) override;
   std::string name() const override { return "bm"; }
+  /// The configured OpenCV matcher (shared, e.g. as the base of a WLS filter).
+  cv::Ptr<cv::StereoBM> cvMatcher() const { return bm_; }
 
  private:
   MatcherConfig cfg_;

@@ -14,7 +14,7 @@ struct Disparity {
 };
 
 struct MatcherConfig {
-  std::string type = "bm";        ///< bm (later: bm_wls_lrc, sgbm, sgbm_wls_lrc)
+  std::string type = "bm";        ///< bm, bm_wls_lrc, sgbm or sgbm_wls_lrc (elas later)
   int num_disparities = 96;       ///< search range, multiple of 16
   int min_disparity = 0;          ///< smallest disparity searched
   int block_size = 15;            ///< odd, 5..51
@@ -24,7 +24,19 @@ struct MatcherConfig {
   int speckle_range = 2;          ///< speckle filter max disparity variation (pixels)
   int pre_filter_cap = 31;        ///< BM pre-filter cap
   int disp12_max_diff = -1;       ///< left-right check tolerance (-1 = off)
+  // SGBM (sgbm, sgbm_wls_lrc)
+  std::string sgbm_mode = "sgbm_3way";  ///< sgbm (5 paths), hh (8 paths, full DP), sgbm_3way or hh4
+  int p1 = 0;                     ///< SGBM smoothness penalty for +-1 px steps (0 = 8 * block_size^2)
+  int p2 = 0;                     ///< SGBM penalty for larger steps, > p1 (0 = 32 * block_size^2)
+  // WLS filter + left-right check (bm_wls_lrc, sgbm_wls_lrc)
+  double wls_lambda = 8000.0;     ///< WLS regularisation strength (larger = smoother)
+  double wls_sigma = 1.5;         ///< WLS edge sensitivity to the left image (smaller = sharper edges)
+  double lrc_max_diff_px = 1.5;   ///< left-right check: max |d_left - d_right| (pixels) for a valid pixel
+  double min_confidence = 0.0;    ///< a pixel is valid only if the WLS confidence (0..255) exceeds this
 };
+
+/// Checks every field; throws lz::InputError("matcher", "matcher.<key>", expected) on the first bad one.
+void validateMatcherConfig(const MatcherConfig& cfg);
 
 class StereoMatcher {
  public:

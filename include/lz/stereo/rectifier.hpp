@@ -29,6 +29,10 @@ class Rectifier {
   Rectifier(const StereoCalibration& calib, const RectifyConfig& cfg = {});
   void rectify(const cv::Mat& left, const cv::Mat& right, cv::Mat& left_rect, cv::Mat& right_rect) const;
   const RectifiedGeometry& geometry() const { return geom_; }
+  /// The remap tables of view 0 (left) or 1 (right) as cv::remap takes them: CV_16SC2 integer
+  /// coordinates and CV_16UC1 interpolation indices (cv::convertMaps turns them into float maps).
+  const cv::Mat& remapXY(int view) const { return view == 0 ? map1x_ : map2x_; }
+  const cv::Mat& remapInterp(int view) const { return view == 0 ? map1y_ : map2y_; }
 
  private:
   RectifyConfig cfg_;
