@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+
+#include "cli_util.hpp"
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
@@ -71,15 +73,14 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes: 0 ok; 2 bad input (no usable pairs, missing or unreadable files; the message names the "
       "file); 1 internal error.");
-  try {
-    app.parse(argc, argv);
-    if (list.empty() && lefts.empty() && left_glob.empty())
-      throw CLI::RequiredError("one of --list, --left/--right or --left-glob/--right-glob");
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
+  if (const int rc = lz::apps::parseCommandLine(app, argc, argv,
+                                                [&] {
+                                                  if (list.empty() && lefts.empty() && left_glob.empty())
+                                                    throw CLI::RequiredError(
+                                                        "one of --list, --left/--right or --left-glob/--right-glob");
+                                                });
+      rc >= 0) {
+    return rc;
   }
 
   try {

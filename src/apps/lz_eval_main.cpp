@@ -5,6 +5,8 @@
 // output) and time (median of --runs runs after one warm-up).
 // Exit codes: 0 ok, 2 bad input (missing file, size mismatch, bad option), 1 internal error.
 #include <CLI/CLI.hpp>
+
+#include "cli_util.hpp"
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -70,14 +72,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   stereo->add_flag("--json", json, "print JSON instead of a table");
   app.footer("Exit codes: 0 ok; 2 bad input (missing file, size mismatch, bad option); 1 internal error.");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  }
+  if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
 
   try {
     if (matchers.empty() || std::find(matchers.begin(), matchers.end(), "all") != matchers.end()) {

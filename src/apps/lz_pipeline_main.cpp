@@ -3,6 +3,8 @@
 // Exit codes: 0 ok, 2 bad input or config, 1 internal error.
 #include <CLI/CLI.hpp>
 
+#include "cli_util.hpp"
+
 #include <iostream>
 #include <mutex>
 
@@ -36,14 +38,7 @@ int main(int argc, char** argv) {
   app.add_flag("--quiet,-q", quiet, "no effective-config print and no live stats line");
   app.add_flag("--print-config", print_only, "print the effective config and exit");
   app.footer("Exit codes: 0 ok; 2 bad input or config (the message names the file and the key); 1 internal error.");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints the problem
-    return 2;
-  }
+  if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
 
   try {
     lz::pipeline::GraphConfig cfg = graph_file.empty()

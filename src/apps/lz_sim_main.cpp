@@ -2,6 +2,8 @@
 // (cam0/cam1 PNGs, imu0/data.csv, sensor.yaml files, ground truth, stereo_calibration.yaml).
 // Exit codes: 0 ok, 2 bad input or config, 1 internal error.
 #include <CLI/CLI.hpp>
+
+#include "cli_util.hpp"
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -31,14 +33,7 @@ int main(int argc, char** argv) {
                "(uint16 millimetres, 0 = no surface) and mav0/gt0/disparity/<t>.png (uint16, pixels x 256, "
                "KITTI style, 0 = unknown)");
   app.footer("Exit codes: 0 ok; 2 bad input or config (the message names the file and the key); 1 internal error.");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);  // prints the problem
-    return 2;
-  }
+  if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
   try {
     const auto cfg = graph_file.empty() ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
                                         : lz::pipeline::loadGraphConfig(graph_file, sets);

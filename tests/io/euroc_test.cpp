@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "io/io_test_util.hpp"
 #include "lz/core/error.hpp"
 #include "lz/io/calibration_io.hpp"
 #include "lz/io/euroc.hpp"
@@ -24,24 +25,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("lz_io_euroc_" + std::string(info->name()) + "_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-  std::string str() const { return path_.string(); }
-
- private:
-  fs::path path_;
+struct TempDir : lz::test::IoTempDir {
+  TempDir() : IoTempDir("euroc") {}
 };
 
 lz::StereoCalibration calibration(cv::Size size) {

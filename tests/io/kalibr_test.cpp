@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "io/io_test_util.hpp"
 #include "lz/core/error.hpp"
 #include "lz/io/calibration_io.hpp"
 
@@ -17,23 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::random_device rd;
-    path_ = fs::temp_directory_path() /
-            ("lz_io_kalibr_" + std::string(info->name()) + "_" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
+struct TempDir : lz::test::IoTempDir {
+  TempDir() : IoTempDir("kalibr") {}
 };
 
 void writeText(const fs::path& p, const std::string& text) {
