@@ -109,6 +109,11 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("wls_sigma", m.wls_sigma, 0.01, 100, "WLS edge sensitivity (wls types)");
     c.field("lrc_max_diff_px", m.lrc_max_diff_px, 0, 64, "left-right check tolerance in pixels (wls types)");
     c.field("min_confidence", m.min_confidence, 0, 254, "minimum WLS confidence 0..255 for a valid pixel (wls types)");
+    c.field("band", g.matcher.band.enabled, "search only the disparity band the altitude hint allows (bm, sgbm)");
+    c.field("band_obstacle_m", g.matcher.band.obstacle_m, 0, 100, "band covers obstacles up to this height");
+    c.field("band_below_m", g.matcher.band.below_m, 0, 100, "band covers ground this far below the hint");
+    c.field("band_margin_px", g.matcher.band.margin_px, 0, 256, "extra disparities at both band ends");
+    c.field("band_hint_scale", g.matcher.band_hint_scale, 0.01, 100, "test hook: multiply the band's altitude hint");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
   });
   b.section("imu", [&](ConfigBinder& c) {

@@ -112,6 +112,8 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       frames_dropped.load(), frames_expired_waiting.load(), bad_frames.load(), max_in_flight_seen.load(),
       max_in_graph_seen.load(),
       imu_samples.load(), imu_dropped.load());
+  out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range\n", band_frames.load(),
+                     band_fallbacks.load());
   return out;
 }
 

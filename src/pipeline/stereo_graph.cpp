@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
@@ -78,6 +80,8 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
   }
   try {
     matcher_ = stereo::makeMatcher(m);
+    banded_ = std::make_unique<stereo::BandedMatch>(*matcher_, m, cfg_.matcher.band,
+                                                    rectifier_->geometry().K(0, 0) * rectifier_->geometry().baseline_m);
     cloud_ = std::make_unique<stereo::CloudBuilder>(rectifier_->geometry(), cfg_.grid.cloud);
     grid_ = std::make_unique<terrain::TerrainGrid>(cfg_.grid.grid);
   } catch (const InputError& e) {
@@ -127,7 +131,17 @@ void StereoGraph::build() {
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
         runStage(mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
-          out.disparity = std::make_shared<const stereo::Disparity>(matcher_->compute(*in.left_rect, *in.right_rect));
+          // Band hint: the last frame's footprint height, else the source's altitude (sim, replay).
+          double hint = std::numeric_limits<double>::quiet_NaN();
+          if (cfg_.matcher.band.enabled) {
+            hint = band_hint_m_.load(std::memory_order_acquire);
+            if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
+            hint *= cfg_.matcher.band_hint_scale;
+          }
+          auto res = banded_->compute(*in.left_rect, *in.right_rect, hint);
+          if (res.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
+          if (res.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
+          out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
           if (cfg_.matcher.inject_delay_ms > 0) {
             std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(cfg_.matcher.inject_delay_ms * 1000)));
           }
@@ -158,6 +172,8 @@ void StereoGraph::build() {
         m.left_rect = in.left_rect;
         m.R_level_rect = in.R_level_rect;
         m.attitude_ok = in.attitude_ok;
+        band_hint_m_.store(in.cloud ? in.cloud->footprint_median_height_m : std::numeric_limits<double>::quiet_NaN(),
+                           std::memory_order_release);
         runStage(mon_, deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));

@@ -17,6 +17,14 @@ inline void checkPair(const cv::Mat& left, const cv::Mat& right, const MatcherCo
   }
 }
 
+/// A band [min_disp, min_disp + num_disp) inside the configured range, num_disp a multiple of 16.
+inline void checkBand(const MatcherConfig& cfg, int min_disp, int num_disp) {
+  if (num_disp < 16 || num_disp % 16 != 0 || min_disp < cfg.min_disparity ||
+      min_disp + num_disp > cfg.min_disparity + cfg.num_disparities) {
+    throw InputError("matcher", "band", "a band of a multiple of 16 disparities inside the configured range");
+  }
+}
+
 /// Columns [0, band) cannot see the full search range in the right image.
 inline int leftBand(const MatcherConfig& cfg, int cols) {
   return std::min(cols, cfg.min_disparity + cfg.num_disparities - 1);

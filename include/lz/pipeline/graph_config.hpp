@@ -8,6 +8,7 @@
 #include "lz/imu/madgwick_filter.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/disparity_band.hpp"
 #include "lz/stereo/matcher.hpp"
 #include "lz/stereo/rectifier.hpp"
 #include "lz/terrain/footprint.hpp"
@@ -34,7 +35,9 @@ struct ImuStageConfig {
 
 struct MatchStageConfig {
   stereo::MatcherConfig matcher;
+  stereo::BandConfig band;       ///< disparity band from the altitude hint (keys matcher.band*)
   double inject_delay_ms = 0.0;  ///< test hook: extra sleep in the matching node
+  double band_hint_scale = 1.0;  ///< test hook: multiplies the band's altitude hint (a wrong hint)
 };
 
 struct GridStageConfig {

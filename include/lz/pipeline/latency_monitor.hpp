@@ -76,6 +76,8 @@ class LatencyMonitor {
   std::atomic<uint64_t> stale_aborts{0};       ///< ABORT "stale" heartbeats
   std::atomic<uint64_t> late_results{0};       ///< results that came after their deadline (dropped)
   std::atomic<uint64_t> expired_skips{0};      ///< stage runs skipped because the frame had expired
+  std::atomic<uint64_t> band_frames{0};        ///< frames matched on a narrowed disparity band
+  std::atomic<uint64_t> band_fallbacks{0};     ///< banded results rejected and rerun on the full range
   std::atomic<uint64_t> imu_samples{0};
   std::atomic<uint64_t> imu_dropped{0};
   std::atomic<int> in_flight{0};              ///< the limiter's count

@@ -13,6 +13,7 @@
 #include <tbb/flow_graph.h>
 
 #include <atomic>
+#include <limits>
 #include <memory>
 
 #include "lz/core/stereo_calibration.hpp"
@@ -24,6 +25,7 @@
 #include "lz/pipeline/latency_monitor.hpp"
 #include "lz/pipeline/messages.hpp"
 #include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/disparity_band.hpp"
 #include "lz/stereo/rectifier.hpp"
 #include "lz/terrain/terrain_grid.hpp"
 
@@ -58,6 +60,10 @@ class StereoGraph {
   Eigen::Matrix3d R_cam0_rect_ = Eigen::Matrix3d::Identity();
   std::unique_ptr<stereo::Rectifier> rectifier_;
   std::unique_ptr<stereo::StereoMatcher> matcher_;
+  std::unique_ptr<stereo::BandedMatch> banded_;  // wraps matcher_; used only by the serial match node
+  // Camera height from the last grid run (footprint median; NaN = none): the band hint. Written by
+  // the grid node, read by the match node.
+  std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};
   std::unique_ptr<stereo::CloudBuilder> cloud_;
   std::unique_ptr<terrain::TerrainGrid> grid_;
   imu::MadgwickFilter madgwick_;

@@ -43,6 +43,17 @@ class StereoMatcher {
   virtual ~StereoMatcher() = default;
   /// left/right: rectified CV_8UC1 of equal size.
   virtual Disparity compute(const cv::Mat& left, const cv::Mat& right) = 0;
+  /// Searches only [min_disp, min_disp + num_disp) (num_disp a multiple of 16, inside the configured
+  /// range); pixels whose match is not inside the band are invalid. The left strip the configured
+  /// full range cannot see stays invalid too. Default (matchers without banding, e.g. the WLS ones):
+  /// the full range, compute().
+  virtual Disparity computeBand(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
+    (void)min_disp;
+    (void)num_disp;
+    return compute(left, right);
+  }
+  /// True if computeBand() really narrows the search.
+  virtual bool supportsBand() const { return false; }
   virtual std::string name() const = 0;
 };
 

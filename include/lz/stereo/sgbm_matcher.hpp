@@ -13,6 +13,8 @@ class SgbmMatcher : public StereoMatcher {
   /// Throws lz::InputError (file "matcher") for a bad parameter.
   explicit SgbmMatcher(const MatcherConfig& cfg);
   Disparity compute(const cv::Mat& left, const cv::Mat& right) override;
+  Disparity computeBand(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) override;
+  bool supportsBand() const override { return true; }
   std::string name() const override { return "sgbm"; }
   /// The configured OpenCV matcher (shared, e.g. as the base of a WLS filter).
   cv::Ptr<cv::StereoSGBM> cvMatcher() const { return sgbm_; }
@@ -24,6 +26,7 @@ class SgbmMatcher : public StereoMatcher {
   static int effectiveP2(const MatcherConfig& cfg);
 
  private:
+  Disparity run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp);
   MatcherConfig cfg_;
   cv::Ptr<cv::StereoSGBM> sgbm_;
   cv::Mat raw_;  // CV_16S scratch

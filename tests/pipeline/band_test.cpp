@@ -1,0 +1,123 @@
+// Acceptance (issue 3, item 2): the disparity band changes no decision on the simulated descents, and
+// a wrong altitude hint falls back to the full range.
+#include <gtest/gtest.h>
+
+#include <cctype>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/runner.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using lz::pipeline::DecisionRecord;
+
+lz::pipeline::GraphConfig descent(const std::vector<std::string>& sets, bool band) {
+  std::vector<std::string> all = {"runtime.deterministic=true", "sim.fps=8",
+                                  std::string("matcher.band=") + (band ? "true" : "false")};
+  all.insert(all.end(), sets.begin(), sets.end());
+  return lz::test::graphFrom("{}", all);
+}
+
+/// The reason without its figures: "stereo: slope 21.3 deg > 10.0 in cell (3,4)" -> "stereo: slope".
+std::string reasonClass(const std::string& reason) {
+  size_t end = reason.size();
+  for (size_t i = 0; i < reason.size(); ++i) {
+    if (std::isdigit(static_cast<unsigned char>(reason[i])) || reason[i] == '(') {
+      end = i;
+      break;
+    }
+  }
+  while (end > 0 && reason[end - 1] == ' ') --end;
+  return reason.substr(0, end);
+}
+
+struct BandRun {
+  std::vector<DecisionRecord> decisions;
+  uint64_t banded = 0, fallbacks = 0;
+};
+
+BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
+  BandRun r;
+  lz::pipeline::PipelineRunner runner(cfg);
+  runner.run(src, [&](const DecisionRecord& d) { r.decisions.push_back(d); }, nullptr);
+  r.banded = runner.monitor().band_frames;
+  r.fallbacks = runner.monitor().band_fallbacks;
+  return r;
+}
+
+BandRun run(const lz::pipeline::GraphConfig& cfg) {
+  auto src = lz::pipeline::makeSource(cfg);
+  return run(cfg, *src);
+}
+
+void expectSameDecisions(const BandRun& off, const BandRun& on) {
+  ASSERT_EQ(off.decisions.size(), on.decisions.size());
+  ASSERT_GT(off.decisions.size(), 30u);
+  for (size_t i = 0; i < off.decisions.size(); ++i) {
+    const auto& a = off.decisions[i];
+    const auto& b = on.decisions[i];
+    ASSERT_EQ(a.seq, b.seq);
+    EXPECT_EQ(a.decision, b.decision) << "frame " << a.seq << "\n off: " << lz::pipeline::toJsonLine(a)
+                                      << "\n on:  " << lz::pipeline::toJsonLine(b);
+    EXPECT_EQ(reasonClass(a.reason), reasonClass(b.reason))
+        << "frame " << a.seq << ": '" << a.reason << "' vs '" << b.reason << "'";
+  }
+}
+
+void expectBandChangesNothing(const std::vector<std::string>& sets, bool expect_banded = true) {
+  const BandRun off = run(descent(sets, false));
+  const BandRun on = run(descent(sets, true));
+  EXPECT_EQ(off.banded, 0u);
+  EXPECT_EQ(off.fallbacks, 0u);
+  std::printf("%zu frames: %llu banded, %llu fallbacks\n", on.decisions.size(),
+              static_cast<unsigned long long>(on.banded), static_cast<unsigned long long>(on.fallbacks));
+  if (expect_banded) {
+    EXPECT_GT(on.banded, on.decisions.size() / 2) << "the band should be in use most of the descent";
+  }
+  expectSameDecisions(off, on);
+}
+
+TEST(Band, FlatDescentDecisionsUnchanged) { expectBandChangesNothing({"sim.scene.type=flat", "sim.scene.slope_deg=0"}); }
+TEST(Band, TwentyDegreeSlopeDecisionsUnchanged) {
+  expectBandChangesNothing({"sim.scene.type=slope", "sim.scene.slope_deg=20"});
+}
+TEST(Band, StepsDecisionsUnchanged) { expectBandChangesNothing({"sim.scene.type=steps"}); }
+TEST(Band, BoxDecisionsUnchanged) { expectBandChangesNothing({"sim.scene.type=box"}); }
+TEST(Band, TexturelessDecisionsUnchanged) { expectBandChangesNothing({"sim.scene.type=textureless"}, false); }
+
+void expectFallbackOnWrongHint(double scale) {
+  // The hint (previous frame's footprint height) multiplied by scale: 5 puts the ground at or above
+  // the band's top (6 m seen as 30 m: band [0, 16), ground at 14 px); 0.25 puts it below the band's
+  // bottom (6 m seen as 1.5 m: band [16, 96)). (0.5 is not wrong enough: 6 m seen as 3 m gives
+  // [13, 61), which still holds the ground.)
+  const std::vector<std::string> sets = {"sim.scene.type=flat", "sim.scene.slope_deg=0", "source.max_frames=40",
+                                         "matcher.band_hint_scale=" + std::to_string(scale)};
+  const BandRun off = run(descent(sets, false));
+  const BandRun on = run(descent(sets, true));
+  std::printf("hint x %.2f, %zu frames: %llu banded, %llu fallbacks\n", scale, on.decisions.size(),
+              static_cast<unsigned long long>(on.banded), static_cast<unsigned long long>(on.fallbacks));
+  EXPECT_GT(on.fallbacks, on.decisions.size() / 2);
+  expectSameDecisions(off, on);
+}
+
+TEST(Band, HintTooHighFallsBackAndChangesNoDecision) { expectFallbackOnWrongHint(5.0); }
+TEST(Band, HintTooLowFallsBackAndChangesNoDecision) { expectFallbackOnWrongHint(0.25); }
+
+TEST(Band, ConfigKeysAreBoundAndRangeChecked) {
+  const auto cfg = lz::test::graphFrom(
+      "matcher:\n  band: true\n  band_obstacle_m: 1.5\n  band_below_m: 0.5\n  band_margin_px: 12\n");
+  EXPECT_TRUE(cfg.matcher.band.enabled);
+  EXPECT_DOUBLE_EQ(cfg.matcher.band.obstacle_m, 1.5);
+  EXPECT_DOUBLE_EQ(cfg.matcher.band.below_m, 0.5);
+  EXPECT_EQ(cfg.matcher.band.margin_px, 12);
+  EXPECT_FALSE(lz::test::graphFrom("{}").matcher.band.enabled) << "off by default";
+  EXPECT_THROW(lz::test::graphFrom("matcher:\n  band_margin_px: -1\n"), lz::InputError);
+  EXPECT_THROW(lz::test::graphFrom("matcher:\n  band_obstacle_m: 1000\n"), lz::InputError);
+  EXPECT_THROW(lz::test::graphFrom("matcher:\n  band_hint_scale: 0\n"), lz::InputError);
+}
+
+}  // namespace
