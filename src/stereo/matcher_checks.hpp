@@ -1,5 +1,6 @@
 #pragma once
 // Shared input checks for the matchers (private to src/stereo).
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "lz/core/error.hpp"
@@ -28,6 +29,25 @@ inline void checkBand(const MatcherConfig& cfg, int min_disp, int num_disp) {
 /// Columns [0, band) cannot see the full search range in the right image.
 inline int leftBand(const MatcherConfig& cfg, int cols) {
   return std::min(cols, cfg.min_disparity + cfg.num_disparities - 1);
+}
+
+/// Runs an OpenCV matcher (StereoBM or StereoSGBM) on [min_disp, min_disp + num_disp) and converts
+/// its fixed-point output. Both mark rejected pixels with (min_disp - 1) * 16 and never output a
+/// smaller valid value. The left strip where the configured full range does not fit in the right
+/// image is always invalid, so a narrower band never adds pixels the full range cannot see.
+/// raw is the caller's reusable CV_16S scratch.
+inline Disparity runOpenCv(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& right, int min_disp,
+                           int num_disp, const MatcherConfig& cfg, cv::Mat& raw) {
+  checkPair(left, right, cfg);
+  m.setMinDisparity(min_disp);
+  m.setNumDisparities(num_disp);
+  m.compute(left, right, raw);
+  Disparity out;
+  raw.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
+  cv::compare(raw, cv::Scalar((min_disp - 1) * 16), out.valid, cv::CMP_GT);
+  const int band = leftBand(cfg, left.cols);
+  if (band > 0) out.valid.colRange(0, band).setTo(0);
+  return out;
 }
 
 }  // namespace lz::stereo::detail

@@ -38,19 +38,7 @@ Disparity SgbmMatcher::computeBand(const cv::Mat& left, const cv::Mat& right, in
 }
 
 Disparity SgbmMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
-  detail::checkPair(left, right, cfg_);
-  sgbm_->setMinDisparity(min_disp);
-  sgbm_->setNumDisparities(num_disp);
-  sgbm_->compute(left, right, raw_);  // CV_16S, 4 fractional bits
-
-  // Like BM, SGBM marks rejected pixels with (min_disparity - 1) * 16.
-  const int invalid_raw = (min_disp - 1) * 16;
-  Disparity out;
-  raw_.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
-  cv::compare(raw_, cv::Scalar(invalid_raw), out.valid, cv::CMP_GT);
-  const int band = detail::leftBand(cfg_, left.cols);
-  if (band > 0) out.valid.colRange(0, band).setTo(0);
-  return out;
+  return detail::runOpenCv(*sgbm_, left, right, min_disp, num_disp, cfg_, raw_);
 }
 
 }  // namespace lz::stereo
