@@ -15,6 +15,21 @@
 
 namespace {
 
+// Rectifies a rendered pair with plain OpenCV (independent of lz::stereo); R1 and P1 are the left
+// rectification rotation and projection.
+void rectifyWithOpenCv(const lz::StereoCalibration& calib, const cv::Mat& left, const cv::Mat& right, cv::Mat& rl,
+                       cv::Mat& rr, cv::Mat& R1, cv::Mat& P1) {
+  cv::Mat R2, P2, Q;
+  cv::stereoRectify(calib.K1, calib.D1, calib.K2, calib.D2, calib.image_size, calib.R, calib.T, R1, R2, P1,
+                    P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
+  cv::Mat m1x, m1y, m2x, m2y;
+  cv::initUndistortRectifyMap(calib.K1, calib.D1, R1, P1, calib.image_size, CV_32FC1, m1x, m1y);
+  cv::initUndistortRectifyMap(calib.K2, calib.D2, R2, P2, calib.image_size, CV_32FC1, m2x, m2y);
+  cv::remap(left, rl, m1x, m1y, cv::INTER_LINEAR);
+  cv::remap(right, rr, m2x, m2y, cv::INTER_LINEAR);
+}
+
+
 using namespace lz::sim;
 
 Pose levelPose(double alt) {
@@ -47,14 +62,8 @@ BmResult matchFlat(double alt) {
   cv::Mat left, right;
   renderer.render(levelPose(alt), 7, left, right);
 
-  cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(calib.K1, calib.D1, calib.K2, calib.D2, calib.image_size, calib.R, calib.T, R1, R2, P1,
-                    P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
-  cv::Mat m1x, m1y, m2x, m2y, rl, rr;
-  cv::initUndistortRectifyMap(calib.K1, calib.D1, R1, P1, calib.image_size, CV_32FC1, m1x, m1y);
-  cv::initUndistortRectifyMap(calib.K2, calib.D2, R2, P2, calib.image_size, CV_32FC1, m2x, m2y);
-  cv::remap(left, rl, m1x, m1y, cv::INTER_LINEAR);
-  cv::remap(right, rr, m2x, m2y, cv::INTER_LINEAR);
+  cv::Mat R1, P1, rl, rr;
+  rectifyWithOpenCv(calib, left, right, rl, rr, R1, P1);
   cv::Mat disp;
   cv::StereoBM::create(96, 15)->compute(rl, rr, disp);
 
@@ -107,14 +116,8 @@ TEST(StereoTexture, DisparityMatchesRenderedDepthOnStepsWithTilt) {
   cv::Mat left, right;
   renderer.render(pose, 3, left, right);
 
-  cv::Mat R1, R2, P1, P2, Q;
-  cv::stereoRectify(calib.K1, calib.D1, calib.K2, calib.D2, calib.image_size, calib.R, calib.T, R1, R2, P1,
-                    P2, Q, cv::CALIB_ZERO_DISPARITY, 0);
-  cv::Mat m1x, m1y, m2x, m2y, rl, rr;
-  cv::initUndistortRectifyMap(calib.K1, calib.D1, R1, P1, calib.image_size, CV_32FC1, m1x, m1y);
-  cv::initUndistortRectifyMap(calib.K2, calib.D2, R2, P2, calib.image_size, CV_32FC1, m2x, m2y);
-  cv::remap(left, rl, m1x, m1y, cv::INTER_LINEAR);
-  cv::remap(right, rr, m2x, m2y, cv::INTER_LINEAR);
+  cv::Mat R1, P1, rl, rr;
+  rectifyWithOpenCv(calib, left, right, rl, rr, R1, P1);
   cv::Mat disp;
   cv::StereoBM::create(128, 15)->compute(rl, rr, disp);
 
