@@ -14,7 +14,7 @@ foreach(dir ${test_dirs})
       add_executable(${exe} ${srcs})
       # Module tests link their module plus the simulator and io (test data); pipeline tests link all.
       if(module STREQUAL "pipeline" OR module STREQUAL "runtime" OR module STREQUAL "capture")
-        set(deps lz_pipeline)
+        set(deps lz_pipeline opencv_videoio)
       else()
         set(deps lz_${module} lz_sim lz_io)
       endif()

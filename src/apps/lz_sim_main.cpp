@@ -57,15 +57,10 @@ int main(int argc, char** argv) {
     auto writeMaps = [&](const lz::sim::SimFrame& f) {
       const auto& g = rect->geometry();
       const cv::Mat depth = sim.renderer().renderDepth(f.T_world_cam0, g.K, g.R1.t(), g.size);
-      cv::Mat depth_mm(depth.size(), CV_16U), disp(depth.size(), CV_16U);
-      const double fb = g.K(0, 0) * g.baseline_m;
-      for (int v = 0; v < depth.rows; ++v) {
-        for (int u = 0; u < depth.cols; ++u) {
-          const float z = depth.at<float>(v, u);
-          depth_mm.at<uint16_t>(v, u) = z > 0 ? cv::saturate_cast<uint16_t>(z * 1000.0) : 0;
-          disp.at<uint16_t>(v, u) = z > 0 ? cv::saturate_cast<uint16_t>(fb / z * 256.0) : 0;
-        }
-      }
+      const cv::Mat disp_px = lz::sim::disparityFromDepth(depth, g.K(0, 0) * g.baseline_m);
+      cv::Mat depth_mm, disp;
+      depth.convertTo(depth_mm, CV_16U, 1000.0);  // saturating, 0 stays 0
+      disp_px.convertTo(disp, CV_16U, 256.0);
       const std::string name = std::to_string(f.t_ns) + ".png";
       cv::imwrite((std::filesystem::path(out) / "mav0/gt0/depth" / name).string(), depth_mm);
       cv::imwrite((std::filesystem::path(out) / "mav0/gt0/disparity" / name).string(), disp);

@@ -20,7 +20,7 @@ void bindSim(ConfigBinder& b, sim::SimConfig& s) {
   b.field("seed", s.seed, "master seed: texture, noise, biases");
   b.section("scene", [&](ConfigBinder& c) {
     auto& v = s.scene;
-    c.choice("type", v.type, {"flat", "slope", "steps", "box", "textureless"}, "surface under the drone");
+    c.choice("type", v.type, sim::sceneTypes(), "surface under the drone");
     c.field("slope_deg", v.slope_deg, -45, 45, "ground slope, rising along +x");
     c.field("ground_z_m", v.ground_z_m, -100, 100, "ground height at the origin");
     c.field("box_size_x_m", v.box_size_x_m, 0.01, 10, "box footprint x");
@@ -30,6 +30,10 @@ void bindSim(ConfigBinder& b, sim::SimConfig& s) {
     c.field("step_run_m", v.step_run_m, 0.05, 5, "steps: tread depth");
     c.field("step_count", v.step_count, 1, 100, "steps: number of steps");
     c.field("textureless_half_m", v.textureless_half_m, 0.0, 100, "half side of the uniform patch");
+    c.field("grass_height_m", v.grass_height_m, 0.0, 2.0, "grass blade height (0 = 0.08 grass, 0.30 tall_grass)");
+    c.field("stone_count", v.stone_count, 1, 10000, "stones: how many");
+    c.field("stone_major_m", v.stone_major_m, 0.02, 4.0, "stones: major axis of the ellipse");
+    c.field("stone_area_half_m", v.stone_area_half_m, 0.1, 99.0, "stones: half side of their square");
     c.field("texture_contrast", v.texture_contrast, 0.0, 1.0, "texture amplitude scale");
   });
   b.section("rig", [&](ConfigBinder& c) {

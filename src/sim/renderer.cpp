@@ -169,4 +169,18 @@ cv::Mat StereoRenderer::renderDepth(const Pose& T_world_cam0, const cv::Matx33d&
   return depth;
 }
 
+cv::Mat StereoRenderer::renderDisparity(const Pose& T_world_cam0, const cv::Matx33d& K,
+                                        const cv::Matx33d& R_cam0_cam, cv::Size size, double baseline_m) const {
+  if (!(baseline_m > 0)) throw InputError("renderDisparity", "baseline_m", "a positive baseline");
+  return disparityFromDepth(renderDepth(T_world_cam0, K, R_cam0_cam, size), K(0, 0) * baseline_m);
+}
+
+cv::Mat disparityFromDepth(const cv::Mat& depth, double focal_baseline_px_m) {
+  CV_Assert(depth.type() == CV_32FC1);
+  cv::Mat disp = depth.clone();
+  const float fb = static_cast<float>(focal_baseline_px_m);
+  disp.forEach<float>([fb](float& z, const int*) { z = z > 0 ? fb / z : 0.0f; });
+  return disp;
+}
+
 }  // namespace lz::sim

@@ -71,7 +71,20 @@ void synthTile(int n, int base, const std::vector<double>& amps, uint64_t seed, 
   CV_Assert(dst.ptr<float>() == out);
 }
 
+/// A uniform double in [lo, hi) from (seed, index): placement randomness that is the same on every
+/// platform (std:: distributions are not).
+double uniformFromSeed(uint64_t seed, uint64_t index, double lo, double hi) {
+  const uint64_t z = splitmix64(splitmix64(seed ^ 0x9E3779B97F4A7C15ULL) + index);
+  return lo + (hi - lo) * static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
 }  // namespace
+
+const std::vector<std::string>& sceneTypes() {
+  static const std::vector<std::string> kTypes = {"flat",  "slope",      "steps",  "box",    "textureless",
+                                                  "grass", "tall_grass", "tarmac", "stones", "tables"};
+  return kTypes;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Texture tiles
@@ -142,8 +155,11 @@ void HeightField::Tile::buildMips() {
 
 HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
   const std::string& type = cfg_.type;
-  if (type != "flat" && type != "slope" && type != "steps" && type != "box" && type != "textureless") {
-    throw InputError("scene", "sim.scene.type", "one of flat|slope|steps|box|textureless");
+  const std::vector<std::string>& types = sceneTypes();
+  if (std::find(types.begin(), types.end(), type) == types.end()) {
+    std::string list;
+    for (const auto& t : types) list += (list.empty() ? "" : "|") + t;
+    throw InputError("scene", "sim.scene.type", "one of " + list);
   }
   require(std::isfinite(cfg_.slope_deg) && std::abs(cfg_.slope_deg) < 80.0, "slope_deg",
           "a slope in (-80, 80) degrees");
@@ -175,6 +191,35 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
     }
   } else if (type == "textureless") {
     require(cfg_.textureless_half_m > 0, "textureless_half_m", "a positive half side");
+  } else if (type == "tables") {
+    // Outdoor concrete tables with benches (the paper's Fig. 1 scene): a 1.8 x 0.8 m top at 0.75 m with
+    // a 0.3 m bench at 0.45 m on each long side; one group under the drone (offset by the seed), one
+    // beside it. Solids extruded down to the ground, which a downward camera cannot tell apart.
+    const double ox = uniformFromSeed(cfg_.seed, 11, -0.3, 0.3), oy = uniformFromSeed(cfg_.seed, 12, -0.2, 0.2);
+    for (const double gx : {0.0, 2.6}) {
+      const double x0 = ox + gx - 0.9, x1 = ox + gx + 0.9;
+      boxes_.push_back({x0, x1, oy - 0.4, oy + 0.4, g0 + 0.75});
+      boxes_.push_back({x0, x1, oy + 0.6, oy + 0.9, g0 + 0.45});
+      boxes_.push_back({x0, x1, oy - 0.9, oy - 0.6, g0 + 0.45});
+    }
+  } else if (type == "stones") {
+    require(cfg_.stone_count >= 1 && cfg_.stone_count <= 10000, "stone_count", "1..10000 stones");
+    require(cfg_.stone_major_m > 0.01 && cfg_.stone_major_m < 5, "stone_major_m", "a major axis in (0.01, 5) m");
+    require(cfg_.stone_area_half_m > 0 && cfg_.stone_area_half_m < 100, "stone_area_half_m",
+            "a half side in (0, 100) m");
+    require(ground_slope_ == 0.0, "slope_deg", "0 for stones (they lie on flat ground)");
+    placeStones();
+  } else if (type == "grass" || type == "tall_grass") {
+    require(cfg_.grass_height_m >= 0 && cfg_.grass_height_m <= 2, "grass_height_m", "a blade height in [0, 2] m");
+    buildRelief(cfg_.grass_height_m > 0 ? cfg_.grass_height_m : (type == "grass" ? 0.08 : 0.30));
+  }
+  if (type == "tarmac") {
+    // Metalled road: dark, fine aggregate, little large-scale variation.
+    tex_mean_ = 0.33;
+    tex_amp_ = 0.11;
+    w_macro_ = 0.15;
+    w_coarse_ = 0.8;
+    w_fine_ = 1.3;
   }
   if (!boxes_.empty()) {
     boxes_bound_ = boxes_.front();
@@ -213,11 +258,175 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
 }
 
 double HeightField::height(double x, double y) const {
-  double z = groundZ(x);
+  double z = groundZ(x) + reliefHeight(x, y);
   for (const BoxPrimitive& b : boxes_) {
     if (x >= b.x0 && x <= b.x1 && y >= b.y0 && y <= b.y1) z = std::max(z, b.top_z);
   }
+  for (const StonePrimitive& st : stones_) {
+    const double qx = x - st.cx, qy = y - st.cy;
+    const double lx = (st.cos_yaw * qx + st.sin_yaw * qy) / st.a;
+    const double ly = (-st.sin_yaw * qx + st.cos_yaw * qy) / st.b;
+    const double r2 = lx * lx + ly * ly;
+    if (r2 < 1.0) z = std::max(z, st.cz + st.c * std::sqrt(1.0 - r2));
+  }
   return z;
+}
+
+double HeightField::reliefHeight(double x, double y) const {
+  if (relief_.empty()) return 0.0;
+  const double u = x * relief_inv_texel_, v = y * relief_inv_texel_;
+  const double fu0 = std::floor(u), fv0 = std::floor(v);
+  const int i = static_cast<int>(fu0), j = static_cast<int>(fv0);
+  const double fu = u - fu0, fv = v - fv0;
+  const double h00 = reliefAt(i, j), h10 = reliefAt(i + 1, j), h01 = reliefAt(i, j + 1), h11 = reliefAt(i + 1, j + 1);
+  return h00 + (h10 - h00) * fu + (h01 - h00) * fv + (h00 - h10 - h01 + h11) * fu * fv;
+}
+
+void HeightField::placeStones() {
+  // Elliptical stones, major axis stone_major_m: minor 55..85 % of it, cap height 60..100 % of the
+  // semi-major axis with a fifth of it buried. One lies near the origin; the rest are spread without
+  // overlaps (bounded tries, so a crowded area just gets fewer stones).
+  uint64_t k = 100;
+  auto uni = [&](double lo, double hi) { return uniformFromSeed(cfg_.seed, k++, lo, hi); };
+  const double half = cfg_.stone_area_half_m;
+  for (int tries = 0; static_cast<int>(stones_.size()) < cfg_.stone_count && tries < 50 * cfg_.stone_count; ++tries) {
+    StonePrimitive st{};
+    st.a = 0.5 * cfg_.stone_major_m;
+    st.b = st.a * uni(0.55, 0.85);
+    st.c = st.a * uni(0.6, 1.0);
+    st.yaw_rad = uni(-kPi, kPi);
+    st.cos_yaw = std::cos(st.yaw_rad);
+    st.sin_yaw = std::sin(st.yaw_rad);
+    const double r = stones_.empty() ? 0.15 : half;
+    st.cx = uni(-r, r);
+    st.cy = uni(-r, r);
+    st.cz = cfg_.ground_z_m - 0.2 * st.c;
+    st.bound_r = st.a;
+    bool overlaps = false;
+    for (const StonePrimitive& o : stones_) {
+      overlaps = overlaps || std::hypot(o.cx - st.cx, o.cy - st.cy) < o.a + st.a + 0.02;
+    }
+    if (!overlaps) stones_.push_back(st);
+  }
+}
+
+void HeightField::buildRelief(double blade_height_m) {
+  // Grass: a periodic height grid at 3 mm (6.1 m period), fractal with most of its energy at the
+  // finest octaves so that blades are a few texels wide; h = H * clamp(0.5 + 0.25 n, 0, 1), i.e. RMS
+  // about H / 4 above a mean of H / 2.
+  relief_n_ = 2048;
+  relief_texel_m_ = 0.003;
+  relief_inv_texel_ = 1.0 / relief_texel_m_;
+  relief_.assign(static_cast<size_t>(relief_n_) * static_cast<size_t>(relief_n_), 0.0f);
+  synthTile(relief_n_, 32, {0.3, 0.3, 0.4, 0.6, 0.8, 1.0, 1.0}, splitmix64(cfg_.seed ^ 0x6A55ULL), relief_.data());
+  relief_max_ = 0;
+  for (float& h : relief_) {
+    h = static_cast<float>(blade_height_m * std::clamp(0.5 + 0.25 * static_cast<double>(h), 0.0, 1.0));
+    relief_max_ = std::max(relief_max_, static_cast<double>(h));
+  }
+}
+
+bool HeightField::intersectRelief(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_lo, double t_hi,
+                                  double& t_out, Eigen::Vector3d& normal) const {
+  // 2-D DDA through the relief grid's cells along the ray; inside a cell the bilinear surface minus
+  // the ray's height above the ground plane is a quadratic in t, solved exactly.
+  const double s = relief_texel_m_, inv = relief_inv_texel_;
+  const double G0 = o.z() - cfg_.ground_z_m - ground_slope_ * o.x(), G1 = d.z() - ground_slope_ * d.x();
+  double t = t_lo;
+  const double u_start = (o.x() + t * d.x()) * inv, v_start = (o.y() + t * d.y()) * inv;
+  int i = static_cast<int>(std::floor(u_start)), j = static_cast<int>(std::floor(v_start));
+  const int di = d.x() > 0 ? 1 : -1, dj = d.y() > 0 ? 1 : -1;
+  const double dtu = d.x() != 0 ? s / std::abs(d.x()) : kInf, dtv = d.y() != 0 ? s / std::abs(d.y()) : kInf;
+  double tu = d.x() != 0 ? ((i + (d.x() > 0 ? 1 : 0)) * s - o.x()) / d.x() : kInf;
+  double tv = d.y() != 0 ? ((j + (d.y() > 0 ? 1 : 0)) * s - o.y()) / d.y() : kInf;
+  const double a1 = d.x() * inv, b1 = d.y() * inv;
+  for (int guard = 0; guard < 4000000 && t <= t_hi; ++guard) {
+    const double t_exit = std::min({tu, tv, t_hi});
+    const double len = t_exit - t;
+    const double h00 = reliefAt(i, j), h10 = reliefAt(i + 1, j), h01 = reliefAt(i, j + 1), h11 = reliefAt(i + 1, j + 1);
+    const double dx = h10 - h00, dy = h01 - h00, e = h00 - h10 - h01 + h11;
+    const double a0 = (o.x() + t * d.x()) * inv - i, b0 = (o.y() + t * d.y()) * inv - j;
+    // f(q) = G(t + q) - h(t + q) = c0 + c1 q + c2 q^2 for q in [0, len].
+    const double c0 = G0 + G1 * t - (h00 + dx * a0 + dy * b0 + e * a0 * b0);
+    const double c1 = G1 - (dx * a1 + dy * b1 + e * (a0 * b1 + a1 * b0));
+    const double c2 = -e * a1 * b1;
+    auto f = [&](double q) { return c0 + q * (c1 + q * c2); };
+    double q_hit = -1;
+    if (c0 <= 0) {
+      q_hit = 0;
+    } else if (f(len) <= 0 || c2 != 0) {
+      double r1 = kInf, r2 = kInf;
+      if (std::abs(c2) < 1e-14 * (std::abs(c1) + 1e-300)) {
+        if (c1 < 0) r1 = -c0 / c1;
+      } else {
+        const double disc = c1 * c1 - 4 * c2 * c0;
+        if (disc >= 0) {
+          const double qq = -0.5 * (c1 + std::copysign(std::sqrt(disc), c1));
+          if (qq != 0) {
+            r1 = qq / c2;
+            r2 = c0 / qq;
+          }
+        }
+      }
+      for (const double r : {std::min(r1, r2), std::max(r1, r2)}) {
+        if (r >= 0 && r <= len) {
+          q_hit = r;
+          break;
+        }
+      }
+      if (q_hit < 0 && f(len) <= 0) {  // rounding at a cell edge: bisect
+        double lo = 0, hi = len;
+        for (int it = 0; it < 60; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (f(mid) <= 0 ? hi : lo) = mid;
+        }
+        q_hit = hi;
+      }
+    }
+    if (q_hit >= 0) {
+      t_out = t + q_hit;
+      const double fu = std::clamp(a0 + a1 * q_hit, 0.0, 1.0), fv = std::clamp(b0 + b1 * q_hit, 0.0, 1.0);
+      const double gx = ground_slope_ + (dx + e * fv) * inv, gy = (dy + e * fu) * inv;
+      normal = Eigen::Vector3d(-gx, -gy, 1.0).normalized();
+      return true;
+    }
+    if (t_exit >= t_hi) break;
+    t = t_exit;
+    if (tu <= tv) {
+      i += di;
+      tu += dtu;
+    } else {
+      j += dj;
+      tv += dtv;
+    }
+  }
+  return false;
+}
+
+void HeightField::intersectStones(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& best_t,
+                                  Eigen::Vector3d& normal) const {
+  for (const StonePrimitive& st : stones_) {
+    const Eigen::Vector3d q = o - Eigen::Vector3d(st.cx, st.cy, st.cz);
+    // Into the stone's frame, scaled to the unit sphere.
+    const Eigen::Vector3d O((st.cos_yaw * q.x() + st.sin_yaw * q.y()) / st.a,
+                            (-st.sin_yaw * q.x() + st.cos_yaw * q.y()) / st.b, q.z() / st.c);
+    const Eigen::Vector3d D((st.cos_yaw * d.x() + st.sin_yaw * d.y()) / st.a,
+                            (-st.sin_yaw * d.x() + st.cos_yaw * d.y()) / st.b, d.z() / st.c);
+    const double A = D.squaredNorm(), B = O.dot(D), C = O.squaredNorm() - 1.0;
+    if (C <= 0) continue;  // the origin is inside this stone
+    const double disc = B * B - A * C;
+    if (disc < 0 || B >= 0) continue;  // missed, or moving away
+    const double t0 = C / (-B + std::sqrt(disc));  // nearer root, cancellation-free
+    if (!(t0 > 0 && t0 < best_t)) continue;
+    const Eigen::Vector3d L = O + t0 * D;  // on the unit sphere
+    if (L.z() * st.c + st.cz < groundZ(o.x() + t0 * d.x()) + reliefHeight(o.x() + t0 * d.x(), o.y() + t0 * d.y())) {
+      continue;  // the part of the ellipsoid under the ground: the ground is hit first
+    }
+    best_t = t0;
+    // Gradient of the ellipsoid function in the stone frame, back to world.
+    const double gx = L.x() / st.a, gy = L.y() / st.b, gz = L.z() / st.c;
+    normal = Eigen::Vector3d(st.cos_yaw * gx - st.sin_yaw * gy, st.sin_yaw * gx + st.cos_yaw * gy, gz).normalized();
+  }
 }
 
 bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit,
@@ -229,6 +438,25 @@ bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
   const double nd = ground_n_.dot(d);
   const double no = ground_n_.dot(o) - ground_d_;
   if (nd < 0 && no > 0) best_t = -no / nd;
+  if (!relief_.empty()) {
+    // The relief lies between the ground plane and relief_max_ above it (vertically).
+    const double G0 = o.z() - cfg_.ground_z_m - ground_slope_ * o.x(), G1 = d.z() - ground_slope_ * d.x();
+    double t_lo = 0, t_hi = -1;
+    if (G1 < 0) {
+      t_lo = std::max(0.0, (relief_max_ - G0) / G1);
+      t_hi = -G0 / G1;
+    } else if (G0 >= 0 && G0 <= relief_max_) {
+      t_hi = G1 > 0 ? (relief_max_ - G0) / G1 : max_t;
+    }
+    t_hi = std::min(t_hi, max_t);
+    double t_r = 0;
+    Eigen::Vector3d n_r;
+    if (t_hi >= t_lo && intersectRelief(o, d, t_lo, t_hi, t_r, n_r) && t_r <= best_t) {
+      best_t = t_r;
+      best_n = n_r;
+    }
+  }
+  if (!stones_.empty()) intersectStones(o, d, best_t, best_n);
 
   if (!boxes_.empty()) {
     const double inv_x = 1.0 / d.x(), inv_y = 1.0 / d.y();
@@ -318,7 +546,8 @@ bool HeightField::textureless(double x, double y) const {
 }
 
 double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m) const {
-  const bool on_box = !boxes_.empty() && p.z() > groundZ(p.x()) + 1e-6;
+  const double relief_h = reliefHeight(p.x(), p.y());
+  const bool on_box = (!boxes_.empty() || !stones_.empty()) && p.z() > groundZ(p.x()) + relief_h + 1e-6;
   if (!on_box && textureless(p.x(), p.y())) return 0.55;
   // Texture coordinates: world x-y sheared by z, so vertical faces are textured too and box tops
   // show a different part of the pattern than the ground next to them.
@@ -333,12 +562,16 @@ double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m) const {
   constexpr double kLodBias = 0.5;
   const double lod_c = fastLog2(fp * tex_coarse_.inv_texel) + kLodBias;
   const double lod_f = lod_c + fine_lod_offset_;
-  double n = tex_coarse_.sample(u, v, lod_c) + 0.5 * tex_macro_.sample(u, v, 0.0);
+  double n = w_coarse_ * tex_coarse_.sample(u, v, lod_c) + w_macro_ * tex_macro_.sample(u, v, 0.0);
   // The 1 mm layer fades out between 2 and 4 mm footprints (lod_f 1.5 .. 2.5).
   const double w_fine = std::clamp(2.5 - lod_f, 0.0, 1.0);
-  if (w_fine > 0) n += 0.7 * w_fine * tex_fine_.sample(u, v, lod_f);
-  double a = 0.5 + 0.15 * cfg_.texture_contrast * n;
-  if (on_box) a *= 0.85;
+  if (w_fine > 0) n += w_fine_ * w_fine * tex_fine_.sample(u, v, lod_f);
+  double a = tex_mean_ + tex_amp_ * cfg_.texture_contrast * n;
+  if (!relief_.empty() && !on_box) {
+    // Grass: blade tips catch more light than the soil between them.
+    a = 0.18 + 0.5 * relief_h / relief_max_ + 0.4 * (a - tex_mean_);
+  }
+  if (on_box) a = stones_.empty() ? 0.85 * a : 0.62 + 0.8 * (a - tex_mean_);
   return std::clamp(a, 0.02, 0.98);
 }
 

@@ -76,6 +76,24 @@ TEST(FootprintTruth, BoxUnderTheDroneIsUnsafeAndBesideItIsSafe) {
   EXPECT_EQ(beside.footprint_safe, 1);
 }
 
+TEST(FootprintTruth, ShortGrassIsSafeTallGrassAndTablesAreNotStonesAreRough) {
+  const HeightField grass = world("grass"), tall = world("tall_grass"), stones = world("stones"),
+                    tables = world("tables");
+  const FrameTruth g = footprintTruth(grass, above(grass, 0.3, 0.1, 2.0), FootprintSpec{});
+  EXPECT_EQ(g.footprint_safe, 1) << "roughness " << g.max_roughness_m;
+  EXPECT_GT(g.max_roughness_m, 0.01);
+  const FrameTruth t = footprintTruth(tall, above(tall, 0.3, 0.1, 2.0), FootprintSpec{});
+  EXPECT_GT(t.max_roughness_m, 0.05);
+  EXPECT_EQ(t.footprint_safe, 0) << "roughness " << t.max_roughness_m;
+  // A lone 0.3 m stone under the drone roughens its cell (measured: 6.1 deg, 2.8 cm), but stays
+  // within the paper's slope and roughness limits: the truth follows those limits.
+  const FrameTruth s = footprintTruth(stones, above(stones, 0.0, 0.0, 2.0), FootprintSpec{});
+  EXPECT_GT(s.max_roughness_m, 0.015) << "slope " << s.max_slope_deg;
+  EXPECT_GT(s.max_slope_deg, 2.0);
+  const FrameTruth tb = footprintTruth(tables, above(tables, 0.0, 0.0, 2.0), FootprintSpec{});
+  EXPECT_EQ(tb.footprint_safe, 0);
+}
+
 TEST(FootprintTruth, TexturelessPatch) {
   const HeightField w = world("textureless");
   const FrameTruth on = footprintTruth(w, above(w, 0, 0, 2.0), FootprintSpec{});

@@ -152,7 +152,8 @@ TEST_P(IntersectAgreesWithHeight, RandomRays) {
 
 INSTANTIATE_TEST_SUITE_P(Scenes, IntersectAgreesWithHeight,
                          ::testing::Values(scene("flat"), scene("flat", 3.0), scene("slope", 20.0),
-                                           scene("box"), scene("steps"), scene("steps", 5.0)),
+                                           scene("box"), scene("steps"), scene("steps", 5.0), scene("tables"),
+                                           scene("tarmac")),
                          [](const ::testing::TestParamInfo<SceneConfig>& info) {
                            return info.param.type + std::to_string(static_cast<int>(info.param.slope_deg));
                          });
@@ -210,6 +211,118 @@ TEST(Scene, TexturelessPatchIsUniform) {
   for (int i = 0; i < 100; ++i) d += std::abs(w.albedo(Eigen::Vector3d(2.0 + 0.02 * i, 0, 0.25), 0.004) - v0);
   EXPECT_GT(d / 100, 0.02);
   EXPECT_FALSE(HeightField(scene("flat")).textureless(0, 0));
+}
+
+// Curved and relief surfaces (stones, grass): every hit lies on height(), its normal is the height
+// field's, and the distance agrees with brute-force marching.
+class CurvedSurfacesAgreeWithHeight : public ::testing::TestWithParam<SceneConfig> {};
+
+TEST_P(CurvedSurfacesAgreeWithHeight, RandomRays) {
+  const HeightField w(GetParam());
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> xy(-0.6, 0.6), alt(0.8, 4.0), tilt(0.0, 0.7), az(-M_PI, M_PI);
+  int above_ground = 0;
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Vector3d o(xy(rng), xy(rng), 2.0 + alt(rng));
+    const double th = tilt(rng), ph = az(rng);
+    const Eigen::Vector3d d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), -std::cos(th));
+    Hit hit;
+    ASSERT_TRUE(w.intersect(o, d, hit)) << "ray " << i;
+    EXPECT_NEAR((o + hit.t * d - hit.point).norm(), 0.0, 1e-9);
+    EXPECT_NEAR(hit.point.z(), w.height(hit.point.x(), hit.point.y()), 1e-7) << "ray " << i;
+    EXPECT_LE(hit.normal.dot(d), 1e-9) << "ray " << i;  // a front face
+    // The normal is the height field's: finite differences of height() across the hit.
+    const double e = 1e-8, x = hit.point.x(), y = hit.point.y();  // well inside a 3 mm relief cell
+    const double gx = (w.height(x + e, y) - w.height(x - e, y)) / (2 * e);
+    const double gy = (w.height(x, y + e) - w.height(x, y - e)) / (2 * e);
+    if (std::abs(gx) < 50 && std::abs(gy) < 50) {  // away from a cell edge or a stone's rim
+      const Eigen::Vector3d n = Eigen::Vector3d(-gx, -gy, 1).normalized();
+      EXPECT_GT(n.dot(hit.normal), 0.999) << "ray " << i;
+    }
+    above_ground += hit.point.z() > 0.25 + 1e-3;
+    if (i % 6 == 0) {
+      EXPECT_NEAR(hit.t, marchRay(w, o, d, 2e-4), 1e-6) << "ray " << i;
+    }
+  }
+  EXPECT_GT(above_ground, 40) << "the rays should hit the stones or blades, not only the ground";
+}
+
+SceneConfig denseStones() {
+  SceneConfig c = scene("stones");
+  c.stone_area_half_m = 0.8;
+  c.stone_count = 20;
+  return c;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, CurvedSurfacesAgreeWithHeight,
+                         ::testing::Values(denseStones(), scene("grass"), scene("tall_grass")),
+                         [](const ::testing::TestParamInfo<SceneConfig>& info) { return info.param.type; });
+
+TEST(Scene, StonesAreEllipticalCapsOfTheConfiguredSize) {
+  SceneConfig c = scene("stones");
+  c.seed = 5;
+  const HeightField w(c);
+  ASSERT_EQ(w.stones().size(), 30u);
+  const auto& first = w.stones().front();
+  EXPECT_LT(std::hypot(first.cx, first.cy), 0.25) << "one stone lies under the origin";
+  for (const auto& st : w.stones()) {
+    EXPECT_NEAR(2 * st.a, 0.3, 1e-12);
+    EXPECT_LT(st.b, st.a);
+    // The top of the cap: above the ground, at most the semi-major axis high.
+    const double top = w.height(st.cx, st.cy) - 0.25;
+    EXPECT_GT(top, 0.05);
+    EXPECT_LE(top, st.a);
+    // Just outside the footprint along the major axis: the ground.
+    EXPECT_NEAR(w.height(st.cx + 1.02 * st.a * st.cos_yaw, st.cy + 1.02 * st.a * st.sin_yaw), 0.25, 1e-12);
+  }
+  for (size_t i = 0; i < w.stones().size(); ++i)
+    for (size_t j = i + 1; j < w.stones().size(); ++j)
+      EXPECT_GT(std::hypot(w.stones()[i].cx - w.stones()[j].cx, w.stones()[i].cy - w.stones()[j].cy),
+                w.stones()[i].a + w.stones()[j].a);
+  c.seed = 6;
+  EXPECT_NE(HeightField(c).stones().front().cx, first.cx) << "placement follows the seed";
+  c.slope_deg = 5;
+  EXPECT_THROW(HeightField{c}, lz::InputError);
+}
+
+TEST(Scene, GrassBladesReachTheirHeightAndTallGrassIsTaller) {
+  const HeightField short_grass(scene("grass")), tall(scene("tall_grass"));
+  EXPECT_LE(short_grass.reliefMax(), 0.08 + 1e-6);
+  EXPECT_GT(short_grass.reliefMax(), 0.07);
+  EXPECT_GT(tall.reliefMax(), 0.25);
+  double mean = 0, mean2 = 0;
+  const int n = 20000;
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> xy(-3, 3);
+  for (int i = 0; i < n; ++i) {
+    const double h = short_grass.reliefHeight(xy(rng), xy(rng));
+    EXPECT_GE(h, 0.0);
+    mean += h / n;
+    mean2 += h * h / n;
+  }
+  const double rms = std::sqrt(mean2 - mean * mean);
+  EXPECT_NEAR(mean, 0.04, 0.01);
+  EXPECT_GT(rms, 0.01);  // blades, not a lawn of equal height
+  EXPECT_LT(rms, 0.03);
+  EXPECT_EQ(HeightField(scene("flat")).reliefMax(), 0.0);
+}
+
+TEST(Scene, TarmacIsDarkerAndFinerThanSoil) {
+  const HeightField tarmac(scene("tarmac")), soil(scene("flat"));
+  double mt = 0, ms = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Eigen::Vector3d p(0.013 * i, 0.007 * i, 0.25);
+    mt += tarmac.albedo(p, 0.004) / 2000;
+    ms += soil.albedo(p, 0.004) / 2000;
+  }
+  EXPECT_LT(mt, ms - 0.1);
+}
+
+TEST(Scene, TablesStandUnderTheOrigin) {
+  const HeightField w(scene("tables"));
+  EXPECT_NEAR(w.height(0, 0) - 0.25, 0.75, 1e-12);
+  EXPECT_EQ(w.boxes().size(), 6u);
+  EXPECT_NEAR(w.height(10, 10), 0.25, 1e-12);
 }
 
 }  // namespace

@@ -17,6 +17,9 @@ struct RenderConfig {
   double ambient = 0.35;       ///< ambient share of the shading
 };
 
+/// Disparity (pixels, CV_32F) of a CV_32F depth map: focal_baseline_px_m / depth, 0 where depth is 0.
+cv::Mat disparityFromDepth(const cv::Mat& depth, double focal_baseline_px_m);
+
 class StereoRenderer {
  public:
   StereoRenderer(const StereoCalibration& calib, const HeightField& world, const RenderConfig& cfg);
@@ -30,6 +33,11 @@ class StereoRenderer {
   /// With K = P1's 3x3 and R_cam0_cam = R1^T this is the depth of the rectified left image.
   cv::Mat renderDepth(const Pose& T_world_cam0, const cv::Matx33d& K, const cv::Matx33d& R_cam0_cam,
                       cv::Size size) const;
+
+  /// Ground-truth disparity (pixels, CV_32F, 0 = no surface) of the rectified left image: the depth
+  /// of renderDepth(K, R_cam0_cam, size) turned into K(0,0) * baseline_m / depth.
+  cv::Mat renderDisparity(const Pose& T_world_cam0, const cv::Matx33d& K, const cv::Matx33d& R_cam0_cam,
+                          cv::Size size, double baseline_m) const;
 
   /// The unit ray of distorted pixel (u, v) of camera 0 or 1, in that camera's own frame.
   Eigen::Vector3d pixelRay(int camera, int u, int v) const;
