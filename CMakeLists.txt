@@ -36,7 +36,7 @@ lz_module(io      DEPS lz_core opencv_imgcodecs yaml-cpp)
 lz_module(imu     DEPS lz_core)
 lz_module(stereo  DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d opencv_ximgproc)
 lz_module(mono    DEPS lz_core opencv_imgproc opencv_video opencv_calib3d)
-lz_module(fusion  DEPS lz_core lz_terrain)
+lz_module(fusion  DEPS lz_core lz_terrain lz_mono)
 lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb)
 lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_mono lz_fusion
                         TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)

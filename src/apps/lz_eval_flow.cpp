@@ -1,9 +1,10 @@
 // lz-eval flow --video FILE | --images DIR [--step 20] [--fit least_squares|ransac] [--cutoff-hz F] [--fps F]
+//              [--plot out.png [--threshold PX]]
 // runs the monocular homography cue (lz::mono::HomographyCue) on every frame and prints CSV on stdout:
 //   frame,e,e_filtered,tracked_fraction
 // one row per frame, the first included. e and e_filtered (pixels) are empty on a frame without a
 // valid fit (the first frame, too few tracked points, a degenerate fit); the reason goes to stderr.
-// A summary line goes to stderr at the end.
+// A summary line goes to stderr at the end. --plot draws e and e_filtered over time (PNG).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,6 +13,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
@@ -30,8 +32,10 @@ struct FlowOptions {
   std::string video_path, images_dir;
   int step = 20;
   std::string fit = "least_squares";
-  double cutoff_hz = 2.0;
+  double cutoff_hz = mono::HomographyCueConfig{}.lowpass_cutoff_hz;
   double fps = 0.0;  // 0 = not given
+  std::string plot_path;
+  double threshold_px = 1.0;  // drawn on the plot (the fusion default, fusion.mono_max_error_px)
 };
 
 const std::vector<std::string>& imageExtensions() {
@@ -80,12 +84,58 @@ std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) :
 struct Summary {
   size_t frames = 0, valid = 0;
   double sum_e = 0, max_e = 0;
+  std::vector<double> e, e_filtered;  // per frame, NaN without a fit (for --plot)
 };
+
+/// e (grey) and e_filtered (blue) against the frame index, with the threshold (red, dashed).
+void writePlot(const std::string& path, const Summary& s, double threshold_px) {
+  const int W = 1000, H = 420, L = 60, R = 20, T = 20, B = 40;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double ymax = threshold_px * 1.5;
+  for (const double v : s.e) {
+    if (std::isfinite(v)) ymax = std::max(ymax, v);
+  }
+  ymax *= 1.05;
+  const size_t n = std::max<size_t>(s.e.size(), 2);
+  auto X = [&](size_t i) { return L + static_cast<int>(std::lround(double(i) * (W - L - R) / double(n - 1))); };
+  auto Y = [&](double v) { return H - B - static_cast<int>(std::lround(v / ymax * (H - T - B))); };
+  cv::rectangle(img, cv::Point(L, T), cv::Point(W - R, H - B), cv::Scalar(0, 0, 0), 1);
+  for (int k = 0; k <= 4; ++k) {
+    const double v = ymax * k / 4;
+    cv::line(img, cv::Point(L - 4, Y(v)), cv::Point(L, Y(v)), cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, fmt::format("{:.2f}", v), cv::Point(4, Y(v) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1);
+  }
+  cv::putText(img, fmt::format("frame (0..{})", s.e.size() ? s.e.size() - 1 : 0), cv::Point(W / 2 - 40, H - 12),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
+  cv::putText(img, "e px (grey), e_filtered (blue), threshold (red)", cv::Point(L + 8, T + 16),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1);
+  for (int x = L; x < W - R; x += 12) {
+    cv::line(img, cv::Point(x, Y(threshold_px)), cv::Point(x + 6, Y(threshold_px)), cv::Scalar(0, 0, 220), 1);
+  }
+  auto series = [&](const std::vector<double>& v, const cv::Scalar& colour, int thick) {
+    for (size_t i = 1; i < v.size(); ++i) {
+      if (std::isfinite(v[i - 1]) && std::isfinite(v[i])) {
+        cv::line(img, cv::Point(X(i - 1), Y(v[i - 1])), cv::Point(X(i), Y(v[i])), colour, thick, cv::LINE_AA);
+      }
+    }
+  };
+  series(s.e, cv::Scalar(150, 150, 150), 1);
+  series(s.e_filtered, cv::Scalar(200, 80, 0), 2);
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, img);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw InputError(path, "--plot", "a writable PNG path");
+}
 
 void emit(const mono::HomographyResult& r, size_t frame, Summary& s) {
   std::cout << frame << ',' << num(r.e_px) << ',' << num(r.e_filtered_px) << ','
             << fmt::format("{:.6g}", r.tracked_fraction) << '\n';
   ++s.frames;
+  s.e.push_back(r.valid ? r.e_px : std::nan(""));
+  s.e_filtered.push_back(r.valid ? r.e_filtered_px : std::nan(""));
   if (r.valid) {
     ++s.valid;
     s.sum_e += r.e_px;
@@ -155,6 +205,7 @@ int runFlow(const FlowOptions& o) {
     if (s.frames == 0) throw InputError(o.video_path, "--video", "a video with at least one decodable frame");
   }
   std::cout.flush();
+  if (!o.plot_path.empty()) writePlot(o.plot_path, s, o.threshold_px);
   std::cerr << fmt::format(
       "lz-eval flow: {}: {} frames, {} with a fit, mean e {} px, max e {} px (step {}, {}, {} Hz)\n", source, s.frames,
       s.valid, s.valid ? num(s.sum_e / static_cast<double>(s.valid)) : "-", s.valid ? num(s.max_e) : "-", o.step, o.fit,
@@ -184,6 +235,10 @@ EvalRun addFlowCommand(CLI::App& app) {
   cmd->add_option("--cutoff-hz", o->cutoff_hz, "low-pass cut-off on e (Hz)")->capture_default_str();
   cmd->add_option("--fps", o->fps,
                   "frame rate for the timestamps (default: the video's own rate, else 20; images: 20)");
+  cmd->add_option("--plot", o->plot_path, "also draw e and e_filtered over time into this PNG");
+  cmd->add_option("--threshold", o->threshold_px, "the non-rigid threshold drawn on the plot (px)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   return [o] { return runFlow(*o); };
 }
 

@@ -99,13 +99,15 @@ std::vector<ImuSample> readImu(const fs::path& csv) {
 }
 
 std::map<int64_t, FrameTruth> readTruth(const fs::path& csv) {
-  static const char* kColumns[6] = {"timestamp [ns]", "altitude_m", "footprint_safe", "max_slope_deg", "max_roughness_m",
-                                    "textured"};
+  static const char* kColumns[7] = {"timestamp [ns]", "altitude_m", "footprint_safe", "max_slope_deg", "max_roughness_m",
+                                    "textured", "nonrigid"};
   std::map<int64_t, FrameTruth> out;
   forEachCsvRow(csv, "a truth file", [&](int ln, const std::vector<std::string_view>& f) {
+    // 7 columns since nonrigid was added; 6-column files (older recordings) leave nonrigid unknown (-1).
     const char* expected =
-        "expected 6 columns (timestamp [ns], altitude_m, footprint_safe, max_slope_deg, max_roughness_m, textured)";
-    if (f.size() != 6) throw InputError(csv.string(), lineField(ln), fmt::format("{}, got {}", expected, f.size()));
+        "expected 7 columns (timestamp [ns], altitude_m, footprint_safe, max_slope_deg, max_roughness_m, textured, "
+        "nonrigid) or the older 6 without nonrigid";
+    if (f.size() != 6 && f.size() != 7) throw InputError(csv.string(), lineField(ln), fmt::format("{}, got {}", expected, f.size()));
     int64_t t = 0;
     if (!parseInt64(f[0], t))
       throw InputError(csv.string(), lineField(ln), fmt::format("{}; column 1 ({}) {} is not an integer", expected, kColumns[0], quote(f[0])));
@@ -129,6 +131,7 @@ std::map<int64_t, FrameTruth> readTruth(const fs::path& csv) {
     tr.max_slope_deg = dbl(3);
     tr.max_roughness_m = dbl(4);
     tr.textured = flag(5);
+    if (f.size() == 7) tr.nonrigid = flag(6);
     if (!out.emplace(t, tr).second)
       throw InputError(csv.string(), lineField(ln), fmt::format("expected unique timestamps; {} appears twice", t));
   });

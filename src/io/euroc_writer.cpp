@@ -158,7 +158,7 @@ EurocWriter::EurocWriter(const std::string& root, const StereoCalibration& calib
           "#timestamp,p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []");
   m.truth_csv_path = m.mav0 / "lz_truth.csv";
   openCsv(m.truth_csv, m.truth_csv_path,
-          "#timestamp [ns],altitude_m,footprint_safe,max_slope_deg,max_roughness_m,textured");
+          "#timestamp [ns],altitude_m,footprint_safe,max_slope_deg,max_roughness_m,textured,nonrigid");
 }
 
 void EurocWriter::writeFrame(int64_t t_ns, const cv::Mat& left, const cv::Mat& right, const FrameTruth& truth) {
@@ -192,7 +192,7 @@ void EurocWriter::writeFrame(int64_t t_ns, const cv::Mat& left, const cv::Mat& r
     m.check(m.cam_csv[cam], m.cam_csv_path[cam]);
   }
   m.truth_csv << t_ns << ',' << num(truth.altitude_m) << ',' << truth.footprint_safe << ',' << num(truth.max_slope_deg)
-              << ',' << num(truth.max_roughness_m) << ',' << truth.textured << '\n';
+              << ',' << num(truth.max_roughness_m) << ',' << truth.textured << ',' << truth.nonrigid << '\n';
   m.check(m.truth_csv, m.truth_csv_path);
   m.have_frame = true;
   m.last_frame_t = t_ns;

@@ -118,6 +118,7 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns) {
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, cfg_.lk_max_iter, cfg_.lk_epsilon);
   cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, grid_, next_pts_, status_, cv::noArray(), win, cfg_.lk_levels, crit, 0,
                            cfg_.lk_min_eig_threshold);
+  r.tracking_ran = true;
   if (cfg_.fb_check_px > 0.0) {
     cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, cv::noArray(), win,
                              cfg_.lk_levels, crit, 0, cfg_.lk_min_eig_threshold);

@@ -29,8 +29,11 @@ std::string toJsonLine(const DecisionRecord& r) {
   j["roughness_m"] = num(std::isfinite(r.roughness_m) ? std::round(r.roughness_m * 1e5) / 1e5 : r.roughness_m);
   j["coverage"] = num(round3(r.coverage));
   j["height_m"] = num(round3(r.height_m));
+  if (std::isfinite(r.homography_error_px)) j["homography_error_px"] = round3(r.homography_error_px);
+  if (std::isfinite(r.tracked_fraction)) j["tracked_fraction"] = round3(r.tracked_fraction);
   if (std::isfinite(r.truth.altitude_m)) j["gt_altitude_m"] = round3(r.truth.altitude_m);
   if (r.truth.footprint_safe >= 0) j["gt_safe"] = r.truth.footprint_safe == 1;
+  if (r.truth.nonrigid >= 0) j["gt_nonrigid"] = r.truth.nonrigid == 1;
   return j.dump();
 }
 
@@ -81,6 +84,8 @@ bool DecisionSink::complete(const DecisionMsg& msg) {
   r.roughness_m = msg.roughness_m;
   r.coverage = msg.coverage;
   r.height_m = msg.height_m;
+  r.homography_error_px = msg.homography_error_px;
+  r.tracked_fraction = msg.tracked_fraction;
   r.truth = msg.hdr.truth;
   flushLocked();
   return true;

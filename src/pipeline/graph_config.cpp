@@ -9,74 +9,12 @@
 
 #include "lz/core/error.hpp"
 #include "lz/pipeline/config_binder.hpp"
+#include "lz/pipeline/sim_config_binding.hpp"
 
 namespace lz::pipeline {
 namespace {
 
 constexpr double kBig = 1e9;
-
-void bindSim(ConfigBinder& b, sim::SimConfig& s) {
-  b.field("fps", s.fps, 1, 240, "camera rate (Hz)");
-  b.field("seed", s.seed, "master seed: texture, noise, biases");
-  b.section("scene", [&](ConfigBinder& c) {
-    auto& v = s.scene;
-    c.choice("type", v.type, sim::sceneTypes(), "surface under the drone");
-    c.field("slope_deg", v.slope_deg, -45, 45, "ground slope, rising along +x");
-    c.field("ground_z_m", v.ground_z_m, -100, 100, "ground height at the origin");
-    c.field("box_size_x_m", v.box_size_x_m, 0.01, 10, "box footprint x");
-    c.field("box_size_y_m", v.box_size_y_m, 0.01, 10, "box footprint y");
-    c.field("box_height_m", v.box_height_m, 0.0, 10, "box height above ground");
-    c.field("step_rise_m", v.step_rise_m, 0.01, 2, "steps: rise per step");
-    c.field("step_run_m", v.step_run_m, 0.05, 5, "steps: tread depth");
-    c.field("step_count", v.step_count, 1, 100, "steps: number of steps");
-    c.field("textureless_half_m", v.textureless_half_m, 0.0, 100, "half side of the uniform patch");
-    c.field("grass_height_m", v.grass_height_m, 0.0, 2.0, "grass blade height (0 = 0.08 grass, 0.30 tall_grass)");
-    c.field("stone_count", v.stone_count, 1, 10000, "stones: how many");
-    c.field("stone_major_m", v.stone_major_m, 0.02, 4.0, "stones: major axis of the ellipse");
-    c.field("stone_area_half_m", v.stone_area_half_m, 0.1, 99.0, "stones: half side of their square");
-    c.field("texture_contrast", v.texture_contrast, 0.0, 1.0, "texture amplitude scale");
-  });
-  b.section("rig", [&](ConfigBinder& c) {
-    auto& v = s.rig;
-    c.field("width", v.width, 64, 8192, "image width (px)");
-    c.field("height", v.height, 48, 8192, "image height (px)");
-    c.field("focal_px", v.focal_px, 10, 20000, "focal length (px)");
-    c.field("baseline_m", v.baseline_m, 0.01, 2, "stereo baseline");
-    c.field("k1", v.k1, -1, 1, "radial distortion k1");
-    c.field("k2", v.k2, -1, 1, "radial distortion k2");
-    c.field("p1", v.p1, -0.1, 0.1, "tangential distortion p1");
-    c.field("p2", v.p2, -0.1, 0.1, "tangential distortion p2");
-    c.field("misalign_deg", v.misalign_deg, 0, 10, "right camera rotation error");
-    c.field("principal_offset_px", v.principal_offset_px, 0, 200, "principal point offset from centre");
-  });
-  b.section("trajectory", [&](ConfigBinder& c) {
-    auto& v = s.trajectory;
-    c.field("start_alt_m", v.start_alt_m, 0.3, 200, "height at the start");
-    c.field("end_alt_m", v.end_alt_m, 0.3, 200, "height at the end");
-    c.field("descent_mps", v.descent_mps, 0.01, 20, "descent speed");
-    c.field("hover_start_s", v.hover_start_s, 0, 600, "hover before the descent");
-    c.field("hover_end_s", v.hover_end_s, 0, 600, "hover after the descent");
-    c.field("sway_deg", v.sway_deg, 0, 30, "roll/pitch sway amplitude");
-    c.field("sway_hz", v.sway_hz, 0, 10, "sway frequency");
-    c.field("drift_m", v.drift_m, 0, 10, "horizontal drift amplitude");
-    c.field("yaw_deg", v.yaw_deg, -360, 360, "initial heading");
-    c.field("yaw_rate_dps", v.yaw_rate_dps, -90, 90, "heading rate");
-  });
-  b.section("imu", [&](ConfigBinder& c) {
-    auto& v = s.imu;
-    c.field("rate_hz", v.rate_hz, 10, 2000, "IMU sample rate");
-    c.field("gyro_noise_rad_s", v.gyro_noise_rad_s, 0, 1, "gyro white noise per sample");
-    c.field("accel_noise_mps2", v.accel_noise_mps2, 0, 10, "accel white noise per sample");
-    c.field("gyro_bias_rad_s", v.gyro_bias_rad_s, 0, 1, "gyro bias magnitude");
-    c.field("accel_bias_mps2", v.accel_bias_mps2, 0, 10, "accel bias magnitude");
-  });
-  b.section("render", [&](ConfigBinder& c) {
-    auto& v = s.render;
-    c.field("noise_sigma", v.noise_sigma, 0, 50, "sensor noise (grey levels)");
-    c.field("gain", v.gain, 0.05, 5, "lighting gain");
-    c.field("ambient", v.ambient, 0, 1, "ambient share of shading");
-  });
-}
 
 void bindAll(ConfigBinder& b, GraphConfig& g) {
   b.section("source", [&](ConfigBinder& c) {
@@ -137,6 +75,31 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("max_roughness_m", f.max_roughness_m, 0, 10, "rougher cells are unsafe");
     c.field("min_points_per_cell", f.min_points_per_cell, 3, 100000000, "fewer points => unknown");
     c.field("min_coverage", f.min_coverage, 0, 1, "valid/expected points below this => unknown");
+  });
+  b.section("mono", [&](ConfigBinder& c) {
+    auto& m = g.mono;
+    c.field("grid_step_px", m.grid_step_px, 2, 1000, "grid spacing of the tracked points (paper: 20)");
+    c.field("border_px", m.border_px, 0, 1000, "grid keeps this far from the image edge");
+    c.field("lk_window_px", m.lk_window_px, 3, 201, "Lucas-Kanade window side");
+    c.field("lk_levels", m.lk_levels, 0, 8, "pyramid levels above the full image");
+    c.field("lk_max_iter", m.lk_max_iter, 1, 1000, "Lucas-Kanade iterations per level");
+    c.field("lk_epsilon", m.lk_epsilon, 1e-6, 10, "Lucas-Kanade convergence (px)");
+    c.field("lk_min_eig_threshold", m.lk_min_eig_threshold, 0, 1, "drop textureless points (OpenCV minEigThreshold)");
+    c.field("fb_check_px", m.fb_check_px, 0, 100, "forward-backward check tolerance (0 = off)");
+    c.choice("fit", m.fit, {"least_squares", "ransac"}, "homography fit (paper: least squares)");
+    c.field("ransac_reproj_px", m.ransac_reproj_px, 0.01, 100, "RANSAC inlier threshold");
+    c.field("lowpass_cutoff_hz", m.lowpass_cutoff_hz, 0.01, 1000, "low-pass cut-off on the homography error");
+    c.field("lowpass_max_gap_s", m.lowpass_max_gap_s, 0.001, 3600, "longer gaps restart the low-pass");
+    c.field("cell_grid_cols", m.cell_grid_cols, 1, 256, "per-cell error: cells across");
+    c.field("cell_grid_rows", m.cell_grid_rows, 1, 256, "per-cell error: cells down");
+    c.field("min_points", m.min_points, 4, 1000000, "fewest tracked points to fit");
+  });
+  b.section("fusion", [&](ConfigBinder& c) {
+    auto& f = g.fusion;
+    c.choice("cues", f.cues, {"both", "stereo", "mono"}, "cues that run and decide (one alone = the paper's tests)");
+    c.field("mono_max_error_px", f.mono_max_error_px, 0.001, 1000, "filtered homography error above => ABORT (non-rigid)");
+    c.field("mono_min_tracked_fraction", f.mono_min_tracked_fraction, 0, 1, "fewer tracked points => UNKNOWN (texture)");
+    c.field("mono_warmup_frames", f.mono_warmup_frames, 1, 1000, "valid mono frames before it can vouch");
   });
   b.section("runtime", [&](ConfigBinder& c) {
     auto& r = g.runtime;
@@ -219,6 +182,12 @@ void finalizeGraphConfig(GraphConfig& g) {
   }
   if (g.source.type == "euroc" && !std::filesystem::is_directory(g.source.path)) {
     throw InputError(f, "source.path", "expected an existing EuRoC folder, got '" + g.source.path + "'");
+  }
+  try {
+    mono::validateHomographyCueConfig(g.mono);
+    fusion::validateFusionConfig(g.fusion);
+  } catch (const InputError& e) {
+    throw InputError(f, e.field(), e.expected());
   }
   if (g.runtime.deterministic) g.runtime.threads = 1;
   g.grid.cloud.roi_half_m = 0.5 * g.grid.grid.cell_size_m * g.grid.grid.cells_per_side;

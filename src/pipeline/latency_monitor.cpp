@@ -48,6 +48,7 @@ const char* stageName(Stage s) {
     case Stage::Match: return "match";
     case Stage::Cloud: return "cloud";
     case Stage::Grid: return "grid";
+    case Stage::Homography: return "homography";
     case Stage::Decide: return "decide";
     case Stage::Sink: return "sink";
     case Stage::Overlay: return "overlay";
@@ -63,14 +64,16 @@ int64_t LatencyMonitor::queueDepth(Stage s) const {
     return static_cast<int64_t>(frames_admitted.load()) - static_cast<int64_t>(started_[0].load());
   }
   if (s == Stage::Overlay || s == Stage::Imu) return 0;
-  return static_cast<int64_t>(finished_[static_cast<size_t>(i - 1)].load()) -
+  const int p = pred_[static_cast<size_t>(i)];
+  if (p < 0) return 0;
+  return static_cast<int64_t>(finished_[static_cast<size_t>(p)].load()) -
          static_cast<int64_t>(started_[static_cast<size_t>(i)].load());
 }
 
 std::string LatencyMonitor::liveLine(double elapsed_s) const {
   const auto e = endToEnd();
   std::string q;
-  for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Decide, Stage::Sink}) {
+  for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Homography, Stage::Decide, Stage::Sink}) {
     q += fmt::format(" {}={}", stageName(s), std::max<int64_t>(0, queueDepth(s)));
   }
   return fmt::format(

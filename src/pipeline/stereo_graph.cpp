@@ -84,6 +84,7 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
                                                     rectifier_->geometry().K(0, 0) * rectifier_->geometry().baseline_m);
     cloud_ = std::make_unique<stereo::CloudBuilder>(rectifier_->geometry(), cfg_.grid.cloud);
     grid_ = std::make_unique<terrain::TerrainGrid>(cfg_.grid.grid);
+    if (cfg_.fusion.cues != "stereo") mono_cue_ = std::make_unique<mono::HomographyCue>(cfg_.mono);
   } catch (const InputError& e) {
     std::string key = e.field();
     if (key.rfind("cloud.", 0) == 0) key = "grid." + key.substr(6);
@@ -184,18 +185,38 @@ void StereoGraph::build() {
         return m;
       });
 
-  decide_ = std::make_unique<tbb::flow::function_node<VerdictMsg, DecisionMsg>>(
-      g_, unlimited, [this](const VerdictMsg& in) {
-        DecisionMsg m;
+  homography_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, MonoMsg>>(
+      g_, serial, [this](const RectifiedMsg& in) {
+        MonoMsg m;
         m.hdr = in.hdr;
+        runStage(mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
+          auto r = std::make_shared<mono::HomographyResult>(mono_cue_->process(*in.left_rect, in.hdr.t_sensor_ns));
+          mono_valid_run_ = r->valid ? mono_valid_run_ + 1 : 0;
+          out.valid_run = mono_valid_run_;
+          out.result = std::move(r);
+        });
+        if (!m.hdr.error.empty()) mono_valid_run_ = 0;
+        return m;
+      });
+
+  decide_ = std::make_unique<tbb::flow::function_node<Joined, DecisionMsg>>(
+      g_, unlimited, [this](const Joined& joined) {
+        const VerdictMsg& st = std::get<0>(joined);
+        const MonoMsg& mo = std::get<1>(joined);
+        const bool stereo_on = cfg_.fusion.cues != "mono";
+        DecisionMsg m;
+        m.hdr = stereo_on ? st.hdr : mo.hdr;
         const int64_t t0 = steadyNowNs();
         mon_.enter(Stage::Decide);
         fusion::FusionInput fin;
-        fin.stereo = in.verdict.get();
-        fin.attitude_ok = in.attitude_ok;
-        fin.error = in.hdr.error;
+        fin.stereo = st.verdict.get();
+        fin.attitude_ok = st.attitude_ok;
+        fin.stereo_error = st.hdr.error;
+        fin.mono = mo.result.get();
+        fin.mono_valid_frames = mo.valid_run;
+        fin.mono_error = mo.hdr.error;
         try {
-          const fusion::FusedDecision d = fusion::fuse(fin);
+          const fusion::FusedDecision d = fusion::fuse(fin, cfg_.fusion);
           m.decision = d.decision;
           m.reason = d.reason;
         } catch (...) {
@@ -203,12 +224,16 @@ void StereoGraph::build() {
           m.reason = "error: decide";
           mon_.error(Stage::Decide);
         }
-        if (in.verdict) {
-          m.slope_deg = in.verdict->worst_slope_deg;
-          m.roughness_m = in.verdict->worst_roughness_m;
-          m.coverage = in.verdict->min_coverage;
+        if (st.verdict) {
+          m.slope_deg = st.verdict->worst_slope_deg;
+          m.roughness_m = st.verdict->worst_roughness_m;
+          m.coverage = st.verdict->min_coverage;
         }
-        m.height_m = in.height_m;
+        m.height_m = st.height_m;
+        if (mo.result) {
+          m.homography_error_px = mo.result->e_filtered_px;
+          m.tracked_fraction = mo.result->tracked_fraction;
+        }
         mon_.leave(Stage::Decide, nsToMs(steadyNowNs() - t0));
         return m;
       });
@@ -257,12 +282,36 @@ void StereoGraph::build() {
         return continue_msg();
       });
 
+  const std::string& cues = cfg_.fusion.cues;
   tbb::flow::make_edge(*frame_in_, *rectify_);
-  tbb::flow::make_edge(*rectify_, *match_);
-  tbb::flow::make_edge(*match_, *cloud_node_);
-  tbb::flow::make_edge(*cloud_node_, *grid_node_);
-  tbb::flow::make_edge(*grid_node_, *decide_);
-  if (!cfg_.outputs.overlay_dir.empty()) tbb::flow::make_edge(*grid_node_, *overlay_);
+  if (cues != "mono") {
+    tbb::flow::make_edge(*rectify_, *match_);
+    tbb::flow::make_edge(*match_, *cloud_node_);
+    tbb::flow::make_edge(*cloud_node_, *grid_node_);
+    if (!cfg_.outputs.overlay_dir.empty()) tbb::flow::make_edge(*grid_node_, *overlay_);
+  }
+  if (cues != "stereo") tbb::flow::make_edge(*rectify_, *homography_);
+  if (cues == "both") {
+    join_ = std::make_unique<tbb::flow::join_node<Joined, tbb::flow::key_matching<uint64_t>>>(
+        g_, [](const VerdictMsg& v) { return v.hdr.seq; }, [](const MonoMsg& m) { return m.hdr.seq; });
+    tbb::flow::make_edge(*grid_node_, tbb::flow::input_port<0>(*join_));
+    tbb::flow::make_edge(*homography_, tbb::flow::input_port<1>(*join_));
+    tbb::flow::make_edge(*join_, *decide_);
+  } else if (cues == "stereo") {
+    stereo_alone_ = std::make_unique<tbb::flow::function_node<VerdictMsg, Joined>>(
+        g_, unlimited, [](const VerdictMsg& v) { return Joined(v, MonoMsg{v.hdr, nullptr, 0}); });
+    tbb::flow::make_edge(*grid_node_, *stereo_alone_);
+    tbb::flow::make_edge(*stereo_alone_, *decide_);
+  } else {
+    mono_alone_ = std::make_unique<tbb::flow::function_node<MonoMsg, Joined>>(g_, unlimited, [](const MonoMsg& m) {
+      VerdictMsg v;
+      v.hdr = m.hdr;
+      return Joined(std::move(v), m);
+    });
+    tbb::flow::make_edge(*homography_, *mono_alone_);
+    tbb::flow::make_edge(*mono_alone_, *decide_);
+    mon_.setPredecessor(Stage::Decide, Stage::Homography);
+  }
   tbb::flow::make_edge(*decide_, *sink_node_);
   tbb::flow::make_edge(*imu_in_, *imu_node_);
 

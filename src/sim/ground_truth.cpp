@@ -72,7 +72,7 @@ FrameTruth footprintTruth(const HeightField& world, const Pose& T_world_cam0,
   FrameTruth truth;
   truth.altitude_m = c.z() - world.height(c.x(), c.y());
   double worst_slope = 0, worst_rough = 0;
-  bool safe = true, textured = true;
+  bool safe = true, textured = true, nonrigid = false;
   std::vector<Eigen::Vector3d> pts(static_cast<size_t>(S) * static_cast<size_t>(S));
   for (int ci = 0; ci < n_cells; ++ci) {
     for (int cj = 0; cj < n_cells; ++cj) {
@@ -84,6 +84,7 @@ FrameTruth footprintTruth(const HeightField& world, const Pose& T_world_cam0,
           const Eigen::Vector2d xy_level(x0 + (a + 0.5) * cell / S, y0 + (b + 0.5) * cell / S);
           const Eigen::Vector2d xy_world = c.head<2>() + R_xy * xy_level;
           if (world.textureless(xy_world.x(), xy_world.y())) textured = false;
+          if (world.nonrigid(xy_world.x(), xy_world.y())) nonrigid = true;
           // Level frame: origin at the camera, z up (same scale as world z).
           pts[k++] = Eigen::Vector3d(xy_level.x(), xy_level.y(),
                                      world.height(xy_world.x(), xy_world.y()) - c.z());
@@ -95,7 +96,9 @@ FrameTruth footprintTruth(const HeightField& world, const Pose& T_world_cam0,
       if (f.slope_deg > spec.max_slope_deg || f.roughness_m > spec.max_roughness_m) safe = false;
     }
   }
-  truth.footprint_safe = safe ? 1 : 0;
+  // A non-rigid surface (water, a tree crown) is unsafe whatever its geometry.
+  truth.footprint_safe = safe && !nonrigid ? 1 : 0;
+  truth.nonrigid = nonrigid ? 1 : 0;
   truth.max_slope_deg = worst_slope;
   truth.max_roughness_m = worst_rough;
   truth.textured = textured ? 1 : 0;

@@ -103,6 +103,11 @@ Eigen::Vector3d StereoRenderer::pixelRay(int camera, int u, int v) const {
 
 void StereoRenderer::render(const Pose& T_world_cam0, uint64_t noise_seed, cv::Mat& left,
                             cv::Mat& right) const {
+  render(T_world_cam0, noise_seed, left, right, SurfaceState{});
+}
+
+void StereoRenderer::render(const Pose& T_world_cam0, uint64_t noise_seed, cv::Mat& left, cv::Mat& right,
+                            const SurfaceState& surface) const {
   const cv::Size size = calib_.image_size;
   const Eigen::Vector3d light = Eigen::Vector3d(0.3, 0.2, 1.0).normalized();
   const double amb = cfg_.ambient;
@@ -127,7 +132,7 @@ void StereoRenderer::render(const Pose& T_world_cam0, uint64_t noise_seed, cv::M
             const double cos_inc = std::max(std::abs(hit.normal.dot(d)), 0.05);
             const double footprint = hit.t * inv_f / std::sqrt(cos_inc);
             const double shade = amb + (1.0 - amb) * std::max(0.0, hit.normal.dot(light));
-            value = world_.albedo(hit.point, footprint) * shade * scale;
+            value = world_.albedo(hit.point, footprint, surface) * shade * scale;
           } else {
             value = 0.8 * scale;  // sky
           }

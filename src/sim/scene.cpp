@@ -6,6 +6,7 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
 
 #include "lz/core/error.hpp"
@@ -31,6 +32,31 @@ double fastLog2(double x) {
   const double t = m - 1.0;
   return e + t * (1.3465 - 0.3465 * t);
 }
+
+/// sin(x) without a libm call, within 4e-6 (texture motion only): range reduction to [-pi/2, pi/2]
+/// and a degree-9 Taylor polynomial. Pure arithmetic, so the same on every platform.
+double fastSin(double x) {
+  constexpr double kTwoPi = 2 * kPi, kInvTwoPi = 1.0 / kTwoPi;
+  const double k = x * kInvTwoPi;
+  const double kr = static_cast<double>(static_cast<int64_t>(k + (k >= 0 ? 0.5 : -0.5)));
+  double y = x - kr * kTwoPi;  // [-pi, pi]
+  if (y > 0.5 * kPi) {
+    y = kPi - y;
+  } else if (y < -0.5 * kPi) {
+    y = -kPi - y;
+  }
+  const double y2 = y * y;
+  return y * (1.0 + y2 * (-1.0 / 6 + y2 * (1.0 / 120 + y2 * (-1.0 / 5040 + y2 * (1.0 / 362880)))));
+}
+
+/// floor() as an int without a libm call (|x| far below 2^31).
+inline int floorInt(double x) {
+  const int i = static_cast<int>(x);
+  return i - (static_cast<double>(i) > x);
+}
+
+/// A uniform double in [0, 1) from 16 bits of a hash.
+inline double unit16(uint64_t h, int shift) { return static_cast<double>((h >> shift) & 0xFFFF) * (1.0 / 65536.0); }
 
 void require(bool ok, const std::string& field, const std::string& expected) {
   if (!ok) throw InputError("scene", "sim.scene." + field, expected);
@@ -81,9 +107,16 @@ double uniformFromSeed(uint64_t seed, uint64_t index, double lo, double hi) {
 }  // namespace
 
 const std::vector<std::string>& sceneTypes() {
-  static const std::vector<std::string> kTypes = {"flat",  "slope",      "steps",  "box",    "textureless",
-                                                  "grass", "tall_grass", "tarmac", "stones", "tables"};
+  static const std::vector<std::string> kTypes = {"flat",   "slope",  "steps", "box",   "textureless",
+                                                  "grass",  "tall_grass", "tarmac", "stones", "tables",
+                                                  "water",  "leaves", "trees"};
   return kTypes;
+}
+
+double downwashStrength(double altitude_m, double onset_alt_m) {
+  if (!(altitude_m < onset_alt_m + 0.75)) return 0.0;  // also NaN
+  const double x = std::min((onset_alt_m + 0.75 - altitude_m) / 1.5, 1.0);
+  return x * x * (3.0 - 2.0 * x) * (1.0 + 0.5 * std::max(0.0, onset_alt_m - 0.75 - altitude_m));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -166,6 +199,9 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
   require(std::isfinite(cfg_.ground_z_m), "ground_z_m", "a finite height");
   require(cfg_.texture_contrast >= 0.0 && cfg_.texture_contrast <= 1.0, "texture_contrast",
           "a value in [0, 1]");
+  require(cfg_.downwash_alt_m >= 0 && cfg_.downwash_alt_m <= 100, "downwash_alt_m", "an altitude in [0, 100] m");
+  wind_cx_ = std::cos(uniformFromSeed(cfg_.seed, 21, -kPi, kPi));
+  wind_cy_ = std::sin(uniformFromSeed(cfg_.seed, 21, -kPi, kPi));
 
   const double s = cfg_.slope_deg * kPi / 180.0;
   ground_slope_ = std::tan(s);
@@ -211,7 +247,40 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
     placeStones();
   } else if (type == "grass" || type == "tall_grass") {
     require(cfg_.grass_height_m >= 0 && cfg_.grass_height_m <= 2, "grass_height_m", "a blade height in [0, 2] m");
-    buildRelief(cfg_.grass_height_m > 0 ? cfg_.grass_height_m : (type == "grass" ? 0.08 : 0.30));
+    require(cfg_.grass_sway_m >= 0 && cfg_.grass_sway_m <= 0.5, "grass_sway_m", "a sway in [0, 0.5] m (0 = auto)");
+    const double blade = cfg_.grass_height_m > 0 ? cfg_.grass_height_m : (type == "grass" ? 0.08 : 0.30);
+    buildRelief(blade);
+    sway_m_ = cfg_.grass_sway_m > 0 ? cfg_.grass_sway_m : 0.015 * blade;
+    motion_ = Motion::Grass;
+  } else if (type == "water") {
+    require(cfg_.water_radius_m > 0 && cfg_.water_radius_m <= 1000, "water_radius_m", "a radius in (0, 1000] m");
+    require(cfg_.water_ripple_m >= 0 && cfg_.water_ripple_m <= 0.2, "water_ripple_m", "an amplitude in [0, 0.2] m");
+    require(cfg_.water_wavelength_m >= 0.02 && cfg_.water_wavelength_m <= 10, "water_wavelength_m",
+            "a wavelength in [0.02, 10] m");
+    require(cfg_.water_wave_hz >= 0 && cfg_.water_wave_hz <= 20, "water_wave_hz", "a frequency in [0, 20] Hz");
+    require(cfg_.water_drift_mps >= 0 && cfg_.water_drift_mps <= 2, "water_drift_mps", "a speed in [0, 2] m/s");
+    require(cfg_.water_wobble_m >= 0 && cfg_.water_wobble_m <= 0.1, "water_wobble_m", "an amplitude in [0, 0.1] m");
+    require(ground_slope_ == 0.0, "slope_deg", "0 for water (a level surface)");
+    motion_ = Motion::Water;
+  } else if (type == "leaves") {
+    require(cfg_.leaf_size_m >= 0.005 && cfg_.leaf_size_m <= 0.3, "leaf_size_m", "a leaf length in [0.005, 0.3] m");
+    require(cfg_.leaf_density_m2 >= 1 && cfg_.leaf_density_m2 <= 20000, "leaf_density_m2",
+            "a density in [1, 20000] leaves per m^2");
+    require(cfg_.leaf_area_half_m > 0 && cfg_.leaf_area_half_m <= 50, "leaf_area_half_m", "a half side in (0, 50] m");
+    require(cfg_.leaf_blow_mps >= 0 && cfg_.leaf_blow_mps <= 5, "leaf_blow_mps", "a speed in [0, 5] m/s");
+    require(ground_slope_ == 0.0, "slope_deg", "0 for leaves (they lie on level ground)");
+    placeLeaves();
+    motion_ = Motion::Leaves;
+  } else if (type == "trees") {
+    require(cfg_.tree_top_m >= 0.3 && cfg_.tree_top_m <= 30, "tree_top_m", "a crown top in [0.3, 30] m");
+    require(cfg_.tree_crown_radius_m >= 0.1 && cfg_.tree_crown_radius_m <= 20, "tree_crown_radius_m",
+            "a crown radius in [0.1, 20] m");
+    require(cfg_.tree_count >= 1 && cfg_.tree_count <= 100, "tree_count", "1..100 crowns");
+    require(cfg_.tree_leaf_motion_m >= 0 && cfg_.tree_leaf_motion_m <= 0.2, "tree_leaf_motion_m",
+            "an amplitude in [0, 0.2] m");
+    require(ground_slope_ == 0.0, "slope_deg", "0 for trees (they stand on level ground)");
+    placeCrowns();
+    motion_ = Motion::Trees;
   }
   if (type == "tarmac") {
     // Metalled road: dark, fine aggregate, little large-scale variation.
@@ -269,7 +338,25 @@ double HeightField::height(double x, double y) const {
     const double r2 = lx * lx + ly * ly;
     if (r2 < 1.0) z = std::max(z, st.cz + st.c * std::sqrt(1.0 - r2));
   }
+  for (const CrownPrimitive& cr : crowns_) {
+    const double qx = x - cr.cx, qy = y - cr.cy;
+    const double lx = (cr.cos_yaw * qx + cr.sin_yaw * qy) * cr.inv_a;
+    const double ly = (-cr.sin_yaw * qx + cr.cos_yaw * qy) * cr.inv_b;
+    const double r2 = lx * lx + ly * ly;
+    if (r2 <= 1.0) z = std::max(z, cr.cz + cr.c * std::sqrt(1.0 - r2));  // the cap; its wall below cz at r = 1
+  }
   return z;
+}
+
+bool HeightField::nonrigid(double x, double y) const {
+  if (motion_ == Motion::Water) return x * x + y * y <= cfg_.water_radius_m * cfg_.water_radius_m;
+  for (const CrownPrimitive& cr : crowns_) {
+    const double qx = x - cr.cx, qy = y - cr.cy;
+    const double lx = (cr.cos_yaw * qx + cr.sin_yaw * qy) * cr.inv_a;
+    const double ly = (-cr.sin_yaw * qx + cr.cos_yaw * qy) * cr.inv_b;
+    if (lx * lx + ly * ly <= 1.0) return true;
+  }
+  return false;
 }
 
 double HeightField::reliefHeight(double x, double y) const {
@@ -308,6 +395,75 @@ void HeightField::placeStones() {
     }
     if (!overlaps) stones_.push_back(st);
   }
+}
+
+void HeightField::placeCrowns() {
+  // Crown 0 lies over the origin (offset by the seed); the others stand in a ring around it, 2.2..2.8
+  // crown radii away, 0.7..1.1x its size and 0.8..1.15x its height. Vertical semi-axis: 0.7 a, at
+  // most 0.75 of the top height, so the equator (where the wall starts) stays above the ground.
+  uint64_t k = 300;
+  auto uni = [&](double lo, double hi) { return uniformFromSeed(cfg_.seed, k++, lo, hi); };
+  const double R = cfg_.tree_crown_radius_m;
+  const int n = cfg_.tree_count;
+  for (int i = 0; i < n; ++i) {
+    CrownPrimitive cr{};
+    const double scale = i == 0 ? 1.0 : uni(0.7, 1.1);
+    cr.a = R * scale * uni(0.95, 1.1);
+    cr.b = R * scale * uni(0.8, 0.95);
+    const double top = cfg_.tree_top_m * (i == 0 ? 1.0 : uni(0.8, 1.15));
+    cr.c = std::min(0.7 * cr.a, 0.75 * top);
+    cr.cz = cfg_.ground_z_m + top - cr.c;
+    cr.yaw_rad = uni(-kPi, kPi);
+    cr.cos_yaw = std::cos(cr.yaw_rad);
+    cr.sin_yaw = std::sin(cr.yaw_rad);
+    if (i == 0) {
+      cr.cx = uni(-0.2, 0.2) * R;
+      cr.cy = uni(-0.2, 0.2) * R;
+    } else {
+      const double ang = 2 * kPi * (i - 1) / std::max(1, n - 1) + uni(-0.4, 0.4), dist = R * uni(2.2, 2.8);
+      cr.cx = dist * std::cos(ang);
+      cr.cy = dist * std::sin(ang);
+    }
+    cr.bound_r = std::max(cr.a, cr.b);
+    cr.inv_a = 1.0 / cr.a;
+    cr.inv_b = 1.0 / cr.b;
+    cr.inv_c = 1.0 / cr.c;
+    crowns_.push_back(cr);
+  }
+}
+
+void HeightField::placeLeaves() {
+  // One leaf per cell of side 1 / sqrt(density), at a random position inside it: a leaf covering a
+  // point has its centre within a_max of it, so a lookup visits only the cells within a_max (more when
+  // the leaves have been blown together). Lengths 0.6..1.4 leaf_size_m, widths 40..65 % of that.
+  const double L = cfg_.leaf_size_m;
+  leaf_a_max_ = 0.7 * L;
+  leaf_cell_m_ = 1.0 / std::sqrt(cfg_.leaf_density_m2);
+  leaf_half_ = cfg_.leaf_area_half_m;
+  const double side = std::ceil(2 * leaf_half_ / leaf_cell_m_);
+  require(side * side <= 8e6, "leaf_density_m2", "at most 8 million leaves (reduce leaf_area_half_m or the density)");
+  leaf_cells_ = static_cast<int>(side);
+  leaves_.resize(static_cast<size_t>(leaf_cells_) * static_cast<size_t>(leaf_cells_));
+  const uint64_t seed = splitmix64(cfg_.seed ^ 0x1EAFULL);
+  tbb::parallel_for(0, leaf_cells_, [&](int j) {
+    for (int i = 0; i < leaf_cells_; ++i) {
+      const size_t idx = static_cast<size_t>(j) * static_cast<size_t>(leaf_cells_) + static_cast<size_t>(i);
+      const uint64_t h1 = splitmix64(seed + 2 * idx), h2 = splitmix64(seed + 2 * idx + 1);
+      const double a = 0.5 * L * (0.6 + 0.8 * unit16(h1, 0));
+      const double b = a * (0.4 + 0.25 * unit16(h1, 16));
+      const double yaw = 2 * kPi * unit16(h1, 32);
+      Leaf& lf = leaves_[idx];
+      lf.x = static_cast<float>(-leaf_half_ + (i + unit16(h2, 0)) * leaf_cell_m_);
+      lf.y = static_cast<float>(-leaf_half_ + (j + unit16(h2, 16)) * leaf_cell_m_);
+      lf.cos_yaw = static_cast<float>(std::cos(yaw));
+      lf.sin_yaw = static_cast<float>(std::sin(yaw));
+      lf.inv_a = static_cast<float>(1.0 / a);
+      lf.inv_b = static_cast<float>(1.0 / b);
+      lf.a2 = static_cast<float>(a * a * (1.0 + 1e-6));
+      lf.albedo = static_cast<float>(0.45 + 0.4 * unit16(h1, 48));
+      lf.layer = static_cast<float>(unit16(h2, 32) + unit16(h2, 48) / 65536.0);
+    }
+  });
 }
 
 void HeightField::buildRelief(double blade_height_m) {
@@ -429,6 +585,52 @@ void HeightField::intersectStones(const Eigen::Vector3d& o, const Eigen::Vector3
   }
 }
 
+void HeightField::intersectCrowns(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& best_t,
+                                  Eigen::Vector3d& normal) const {
+  // The solid of a crown is {r < 1, z <= cz + c sqrt(1 - r^2)} (r: the scaled horizontal radius): a ray
+  // from outside enters it through the upper half of the ellipsoid (cap) or through the vertical
+  // elliptic-cylinder wall below the equator. An entry into the ellipsoid's lower half is never the
+  // first: that point is inside the solid already.
+  for (const CrownPrimitive& cr : crowns_) {
+    const Eigen::Vector3d q = o - Eigen::Vector3d(cr.cx, cr.cy, cr.cz);
+    const Eigen::Vector3d O((cr.cos_yaw * q.x() + cr.sin_yaw * q.y()) * cr.inv_a,
+                            (-cr.sin_yaw * q.x() + cr.cos_yaw * q.y()) * cr.inv_b, q.z() * cr.inv_c);
+    const Eigen::Vector3d D((cr.cos_yaw * d.x() + cr.sin_yaw * d.y()) * cr.inv_a,
+                            (-cr.sin_yaw * d.x() + cr.cos_yaw * d.y()) * cr.inv_b, d.z() * cr.inv_c);
+    const double Cxy = O.x() * O.x() + O.y() * O.y() - 1.0;
+    const double Axy = D.x() * D.x() + D.y() * D.y(), Bxy = O.x() * D.x() + O.y() * D.y();
+    // Cull: outside the crown's cylinder and moving away from it or passing beside it.
+    if (Cxy > 0 && (Bxy >= 0 || Bxy * Bxy < Axy * Cxy)) continue;
+    const double C = Cxy + O.z() * O.z();
+    if (C <= 0 || (Cxy < 0 && O.z() <= 0)) continue;  // the origin is inside this crown
+    // Cap: the nearer root of the ellipsoid, if on its upper half.
+    const double A = D.squaredNorm(), B = O.dot(D);
+    const double disc = B * B - A * C;
+    if (disc >= 0 && B < 0) {
+      const double t0 = C / (-B + std::sqrt(disc));
+      const Eigen::Vector3d L = O + t0 * D;
+      if (t0 > 0 && t0 < best_t && L.z() >= 0) {
+        best_t = t0;
+        const double gx = L.x() * cr.inv_a, gy = L.y() * cr.inv_b, gz = L.z() * cr.inv_c;
+        normal = Eigen::Vector3d(cr.cos_yaw * gx - cr.sin_yaw * gy, cr.sin_yaw * gx + cr.cos_yaw * gy, gz).normalized();
+      }
+    }
+    // Wall: entry into the cylinder r = 1 below the equator (and above the ground).
+    if (Cxy > 0 && Bxy < 0 && Axy > 0) {
+      const double dxy = Bxy * Bxy - Axy * Cxy;
+      if (dxy >= 0) {
+        const double tc = Cxy / (-Bxy + std::sqrt(dxy));
+        const Eigen::Vector3d L = O + tc * D;
+        if (tc > 0 && tc < best_t && L.z() < 0 && L.z() * cr.c + cr.cz >= groundZ(o.x() + tc * d.x())) {
+          best_t = tc;
+          const double gx = L.x() * cr.inv_a, gy = L.y() * cr.inv_b;
+          normal = Eigen::Vector3d(cr.cos_yaw * gx - cr.sin_yaw * gy, cr.sin_yaw * gx + cr.cos_yaw * gy, 0.0).normalized();
+        }
+      }
+    }
+  }
+}
+
 bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, Hit& hit,
                             double max_t) const {
   double best_t = kInf;
@@ -457,6 +659,7 @@ bool HeightField::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d, 
     }
   }
   if (!stones_.empty()) intersectStones(o, d, best_t, best_n);
+  if (!crowns_.empty()) intersectCrowns(o, d, best_t, best_n);
 
   if (!boxes_.empty()) {
     const double inv_x = 1.0 / d.x(), inv_y = 1.0 / d.y();
@@ -545,15 +748,94 @@ bool HeightField::textureless(double x, double y) const {
          std::abs(y) <= cfg_.textureless_half_m;
 }
 
-double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m) const {
+double HeightField::leavesAlbedo(double x, double y, double lod_c, const SurfaceState& st) const {
+  // Leaves blow radially away from the rotor centre with speed v(r) = blow (0.5 + r0) / (r + r0), scaled by
+  // the downwash strength; integrated, (r + r0)^2 = (r_rest + r0)^2 + K with K = 2 blow (0.5 + r0) E and
+  // E = downwash_exposure_s: a radial map F from rest to now, which clears a disc under the rotor. The
+  // point p is mapped back to its rest position q = F^-1(p); a leaf resting at c near q is now at
+  // F(c) ~ p + J (c - q) (J: F's Jacobian at q, radial compression and tangential stretch), so the
+  // point's offset from the leaf's centre is J (q - c), tested against the leaf's rigid ellipse.
+  constexpr double r0 = 0.3;
+  const double K = 2.0 * cfg_.leaf_blow_mps * (0.5 + r0) * std::max(0.0, st.downwash_exposure_s);
+  double qx = x, qy = y;
+  double nx = 1, ny = 0, jr = 1, jt = 1;  // radial direction, radial and tangential scale
+  if (K > 0) {
+    const double dx = x - st.rotor_x_m, dy = y - st.rotor_y_m, rp = std::sqrt(dx * dx + dy * dy);
+    const double s0 = (rp + r0) * (rp + r0) - K;
+    if (s0 <= r0 * r0) return -1.0;  // inside the cleared disc
+    const double rr = std::sqrt(s0) - r0;
+    nx = dx / rp;
+    ny = dy / rp;
+    qx = st.rotor_x_m + nx * rr;
+    qy = st.rotor_y_m + ny * rr;
+    jr = (rr + r0) / (rp + r0);
+    jt = std::min(rp / std::max(rr, 1e-6), 50.0);
+  }
+  // Rest-frame search box: |J (q - c)| <= a_max is an ellipse with semi-axes a_max / jr (radial) and
+  // a_max / jt (tangential); its bounding box, capped at 4 a_max.
+  const double rr_ = std::min(leaf_a_max_ / jr, 4.0 * leaf_a_max_), rt_ = leaf_a_max_ / jt;
+  const double hx = rr_ * std::abs(nx) + rt_ * std::abs(ny), hy = rr_ * std::abs(ny) + rt_ * std::abs(nx);
+  const double jr2 = jr * jr;
+  const double inv_cell = 1.0 / leaf_cell_m_;
+  const int i0 = std::max(0, floorInt((qx - hx + leaf_half_) * inv_cell));
+  const int i1 = std::min(leaf_cells_ - 1, floorInt((qx + hx + leaf_half_) * inv_cell));
+  const int j0 = std::max(0, floorInt((qy - hy + leaf_half_) * inv_cell));
+  const int j1 = std::min(leaf_cells_ - 1, floorInt((qy + hy + leaf_half_) * inv_cell));
+  const Leaf* best = nullptr;
+  float best_layer = -1.0f;
+  // Single precision inside the loop (offsets of centimetres, positions of metres: ~1 um).
+  const float fqx = static_cast<float>(qx), fqy = static_cast<float>(qy), fnx = static_cast<float>(nx),
+              fny = static_cast<float>(ny), fjr = static_cast<float>(jr), fjt = static_cast<float>(jt),
+              fjr2 = static_cast<float>(jr2);
+  const bool moved = K > 0;
+  float best_px = 0, best_py = 0, best_e = 0;
+  for (int j = j0; j <= j1; ++j) {
+    const Leaf* row = leaves_.data() + static_cast<size_t>(j) * static_cast<size_t>(leaf_cells_);
+    for (int i = i0; i <= i1; ++i) {
+      const Leaf& lf = row[i];
+      const float ex = fqx - lf.x, ey = fqy - lf.y;
+      // |J e| >= jr |e|: most candidates are rejected by their bounding circle before the transform.
+      if (fjr2 * (ex * ex + ey * ey) > lf.a2 || lf.layer <= best_layer) continue;
+      float px = ex, py = ey;
+      if (moved) {
+        const float er = ex * fnx + ey * fny, et = ey * fnx - ex * fny;
+        px = fjr * er * fnx - fjt * et * fny;
+        py = fjr * er * fny + fjt * et * fnx;
+      }
+      const float lu = (lf.cos_yaw * px + lf.sin_yaw * py) * lf.inv_a;
+      const float lv = (-lf.sin_yaw * px + lf.cos_yaw * py) * lf.inv_b;
+      const float e = lu * lu + lv * lv;
+      if (e <= 1.0f) {
+        best = &lf;
+        best_layer = lf.layer;
+        best_px = px;
+        best_py = py;
+        best_e = e;
+      }
+    }
+  }
+  if (!best) return -1.0;
+  // The leaf's own grey, a texture that moves with it (sampled in its own frame), a darker rim and vein.
+  const double n = tex_coarse_.sample(static_cast<double>(best->x) + best_px + 17.3,
+                                      static_cast<double>(best->y) + best_py + 5.1, lod_c);
+  const double lv = (-best->sin_yaw * best_px + best->cos_yaw * best_py) * best->inv_b;
+  double a = best->albedo + 0.07 * cfg_.texture_contrast * n;
+  a *= 1.0 - 0.25 * static_cast<double>(best_e) * best_e;
+  if (std::abs(lv) < 0.1) a *= 0.85;
+  return a;
+}
+
+double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m, const SurfaceState& st) const {
   const double relief_h = reliefHeight(p.x(), p.y());
-  const bool on_box = (!boxes_.empty() || !stones_.empty()) && p.z() > groundZ(p.x()) + relief_h + 1e-6;
-  if (!on_box && textureless(p.x(), p.y())) return 0.55;
+  const bool raised = (!boxes_.empty() || !stones_.empty() || !crowns_.empty()) &&
+                      p.z() > groundZ(p.x()) + relief_h + 1e-6;
+  const bool on_box = raised && crowns_.empty();
+  if (!raised && textureless(p.x(), p.y())) return 0.55;
   // Texture coordinates: world x-y sheared by z, so vertical faces are textured too and box tops
   // show a different part of the pattern than the ground next to them.
   double u = p.x() + 0.8 * p.z();
   double v = p.y() + 0.6 * p.z();
-  if (on_box) {
+  if (raised) {
     u += 3.7;
     v += 1.3;
   }
@@ -562,16 +844,91 @@ double HeightField::albedo(const Eigen::Vector3d& p, double footprint_m) const {
   constexpr double kLodBias = 0.5;
   const double lod_c = fastLog2(fp * tex_coarse_.inv_texel) + kLodBias;
   const double lod_f = lod_c + fine_lod_offset_;
-  double n = w_coarse_ * tex_coarse_.sample(u, v, lod_c) + w_macro_ * tex_macro_.sample(u, v, 0.0);
+  const double t = st.time_s;
+  const double dwx = p.x() - st.rotor_x_m, dwy = p.y() - st.rotor_y_m;  // from the rotor centre
+
+  if (motion_ == Motion::Trees && raised) {
+    // Foliage: 6 cm leaf cells (sheared coordinates), each with its own phase and rate, displacing its
+    // texture and flickering (leaves turning); the downwash triples the motion under the rotor.
+    constexpr double kCell = 0.06;
+    const int ci = floorInt(u / kCell), cj = floorInt(v / kCell);
+    const uint64_t h = splitmix64(cfg_.seed ^ (static_cast<uint64_t>(static_cast<uint32_t>(ci)) * 0x9E3779B97F4A7C15ULL) ^
+                                  (static_cast<uint64_t>(static_cast<uint32_t>(cj)) * 0xC2B2AE3D27D4EB4FULL));
+    const double r2 = dwx * dwx + dwy * dwy;
+    const double dw = downwashStrength(st.altitude_m, cfg_.downwash_alt_m) / (1.0 + r2 / 4.0);
+    const double gain = 1.0 + 2.0 * std::min(dw, 1.0);
+    const double w = 2 * kPi * (1.5 + 2.5 * unit16(h, 48)) * t;
+    const double amp = cfg_.tree_leaf_motion_m * gain;
+    const double du = amp * fastSin(w + 2 * kPi * unit16(h, 0)), dv = amp * fastSin(w + 2 * kPi * unit16(h, 16));
+    const double flicker = 1.0 + 0.05 * gain * fastSin(1.3 * w + 2 * kPi * unit16(h, 32));
+    const double fu = (u + du) / kCell - ci - 0.5, fv = (v + dv) / kCell - cj - 0.5;  // leaf-local, moving
+    const double blob = 1.0 - 1.2 * (fu * fu + fv * fv);
+    const double n = tex_coarse_.sample(u + du, v + dv, lod_c) + 0.5 * tex_macro_.sample(u, v, 0.0);
+    const double a = (0.26 + 0.1 * (unit16(h, 8) - 0.5) + 0.09 * cfg_.texture_contrast * n) * std::max(blob, 0.3) * flicker;
+    return std::clamp(a, 0.02, 0.98);
+  }
+  if (motion_ == Motion::Water && !raised && p.x() * p.x() + p.y() * p.y() <= cfg_.water_radius_m * cfg_.water_radius_m) {
+    // Ripples spreading radially from the rotor centre (amplitude by the downwash strength, fading
+    // with distance), a slow large-scale wobble and a uniform drift: displacements of the lookup.
+    double du = cfg_.water_drift_mps * t * wind_cx_, dv = cfg_.water_drift_mps * t * wind_cy_;
+    const double ds = downwashStrength(st.altitude_m, cfg_.downwash_alt_m);
+    if (ds > 0 && cfg_.water_ripple_m > 0) {
+      const double rp = std::sqrt(dwx * dwx + dwy * dwy) + 1e-9;
+      const double reach = 1.2 + 0.3 * std::min(st.altitude_m, 5.0);
+      // Capped at a slope of 0.8 (amplitude x wavenumber) so that the displaced texture never folds over.
+      const double amp = std::min(cfg_.water_ripple_m * ds, 0.8 * cfg_.water_wavelength_m / (2 * kPi)) *
+                         (rp / (rp + 0.05)) / (1.0 + (rp / reach) * (rp / reach));
+      const double disp = amp * fastSin(2 * kPi * (rp / cfg_.water_wavelength_m - cfg_.water_wave_hz * t));
+      du += disp * dwx / rp;
+      dv += disp * dwy / rp;
+    }
+    if (cfg_.water_wobble_m > 0) {
+      const double w1 = cfg_.water_wobble_m * fastSin(2 * kPi * ((p.x() * 0.8 + p.y() * 0.6) / 1.7 - t / 3.1));
+      const double w2 = cfg_.water_wobble_m * fastSin(2 * kPi * ((p.y() * 0.9 - p.x() * 0.44) / 2.3 - t / 4.3));
+      du += w1 * 0.6 - w2 * 0.44;
+      dv += w1 * 0.8 + w2 * 0.9;
+    }
+    u += du;
+    v += dv;
+    // Water: darker and smoother than soil (features twice as large, no millimetre layer).
+    const double n = tex_coarse_.sample(0.5 * u, 0.5 * v, lod_c - 1.0) + 0.6 * tex_macro_.sample(u, v, 0.0);
+    return std::clamp(0.30 + 0.11 * cfg_.texture_contrast * n, 0.02, 0.98);
+  }
+
+  if (motion_ == Motion::Leaves && !raised && std::abs(p.x()) < leaf_half_ + 2.0 && std::abs(p.y()) < leaf_half_ + 2.0) {
+    const double leaf = leavesAlbedo(p.x(), p.y(), lod_c, st);
+    if (leaf >= 0) return std::clamp(leaf, 0.02, 0.98);
+  }
+  const double n_macro = tex_macro_.sample(u, v, 0.0);
+  double n = w_coarse_ * tex_coarse_.sample(u, v, lod_c) + w_macro_ * n_macro;
   // The 1 mm layer fades out between 2 and 4 mm footprints (lod_f 1.5 .. 2.5).
   const double w_fine = std::clamp(2.5 - lod_f, 0.0, 1.0);
   if (w_fine > 0) n += w_fine_ * w_fine * tex_fine_.sample(u, v, lod_f);
   double a = tex_mean_ + tex_amp_ * cfg_.texture_contrast * n;
   if (!relief_.empty() && !on_box) {
+    double h_lit = relief_h;
+    if (motion_ == Motion::Grass) {
+      // Sway: blade tips move with a wind gust wave (phase varied by the macro texture) and are pushed
+      // outward, fluttering, by the downwash. Only the shading lookup moves; the blades' geometry stays.
+      const double tip = relief_h / relief_max_;
+      const double gust = 0.5 + 0.5 * fastSin(2 * kPi * (0.8 * t - (p.x() * wind_cx_ + p.y() * wind_cy_) / 1.5) + 2.0 * n_macro);
+      double dx = sway_m_ * gust * wind_cx_, dy = sway_m_ * gust * wind_cy_;
+      const double ds = downwashStrength(st.altitude_m, cfg_.downwash_alt_m);
+      if (ds > 0) {
+        const double rp = std::sqrt(dwx * dwx + dwy * dwy) + 1e-9;
+        const double reach = 1.0 + 0.5 * std::min(st.altitude_m, 5.0);
+        const double push = 2.5 * sway_m_ * ds / (1.0 + (rp / reach) * (rp / reach)) * (rp / (rp + 0.05)) *
+                            (0.6 + 0.4 * fastSin(2 * kPi * 3.0 * t - 12.0 * rp + 3.0 * n_macro));
+        dx += push * dwx / rp;
+        dy += push * dwy / rp;
+      }
+      h_lit = reliefHeight(p.x() + tip * dx, p.y() + tip * dy);
+    }
     // Grass: blade tips catch more light than the soil between them.
-    a = 0.18 + 0.5 * relief_h / relief_max_ + 0.4 * (a - tex_mean_);
+    a = 0.18 + 0.5 * h_lit / relief_max_ + 0.4 * (a - tex_mean_);
   }
   if (on_box) a = stones_.empty() ? 0.85 * a : 0.62 + 0.8 * (a - tex_mean_);
+  if (motion_ == Motion::Leaves && !raised) a = 0.28 + 0.7 * (a - tex_mean_);  // soil under the leaves
   return std::clamp(a, 0.02, 0.98);
 }
 

@@ -37,7 +37,35 @@ Simulator::Simulator(const SimConfig& cfg)
       traj_(cfg_.trajectory, world_.height(0.0, 0.0)),
       calib_(rigCalibration(cfg_.rig)),
       renderer_(calib_, world_, cfg_.render),
-      imu_(simulateImu(traj_, cfg_.imu, subSeed(cfg_.seed, kStreamImu))) {}
+      imu_(simulateImu(traj_, cfg_.imu, subSeed(cfg_.seed, kStreamImu))) {
+  // Downwash exposure: the integral of downwashStrength(altitude) over time, by the midpoint rule at
+  // 10 steps per frame (deterministic; only fallen leaves use it).
+  exposure_.resize(frameCount(), 0.0);
+  double e = 0;
+  for (size_t i = 1; i < exposure_.size(); ++i) {
+    const double t0 = static_cast<double>(frameTimeNs(i - 1)) * 1e-9, t1 = static_cast<double>(frameTimeNs(i)) * 1e-9;
+    constexpr int kSteps = 10;
+    const double dt = (t1 - t0) / kSteps;
+    for (int k = 0; k < kSteps; ++k) {
+      const Eigen::Vector3d p = traj_.pose(t0 + (k + 0.5) * dt).p_world_body;
+      e += dt * downwashStrength(p.z() - world_.height(p.x(), p.y()), cfg_.scene.downwash_alt_m);
+    }
+    exposure_[i] = e;
+  }
+}
+
+SurfaceState Simulator::surfaceState(size_t i) const {
+  if (i >= frameCount()) throw std::out_of_range("Simulator::surfaceState: frame index out of range");
+  const double t = static_cast<double>(frameTimeNs(i)) * 1e-9;
+  const Eigen::Vector3d p = traj_.pose(t).p_world_body;
+  SurfaceState s;
+  s.time_s = t;
+  s.rotor_x_m = p.x();
+  s.rotor_y_m = p.y();
+  s.altitude_m = p.z() - world_.height(p.x(), p.y());
+  s.downwash_exposure_s = exposure_[i];
+  return s;
+}
 
 size_t Simulator::frameCount() const {
   return static_cast<size_t>(std::floor(traj_.duration_s() * cfg_.fps + 1e-9)) + 1;
@@ -49,11 +77,17 @@ int64_t Simulator::frameTimeNs(size_t i) const {
 
 SimFrame Simulator::renderFrame(size_t i) const {
   if (i >= frameCount()) throw std::out_of_range("Simulator::renderFrame: frame index out of range");
+  return renderFrame(i, surfaceState(i));
+}
+
+SimFrame Simulator::renderFrame(size_t i, const SurfaceState& surface) const {
+  if (i >= frameCount()) throw std::out_of_range("Simulator::renderFrame: frame index out of range");
   SimFrame f;
+  f.surface = surface;
   f.t_ns = frameTimeNs(i);
   f.T_world_cam0 = traj_.pose(static_cast<double>(f.t_ns) * 1e-9);
   renderer_.render(f.T_world_cam0, splitmix64(subSeed(cfg_.seed, kStreamRender) ^ splitmix64(i)), f.left,
-                   f.right);
+                   f.right, surface);
   f.truth = footprintTruth(world_, f.T_world_cam0, cfg_.footprint);
   return f;
 }

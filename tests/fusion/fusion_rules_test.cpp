@@ -1,13 +1,17 @@
-// The decision rules keep the safety order: error, then attitude, then the stereo verdict.
+// The decision rules: a veto from either cue aborts, anything a running cue cannot vouch for is
+// UNKNOWN, and only every running cue vouching lands. The reason names the cue that decided.
 #include <gtest/gtest.h>
 
+#include "lz/core/error.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 
 namespace {
 
 using lz::Decision;
+using lz::fusion::FusionConfig;
 using lz::fusion::FusionInput;
 using lz::fusion::fuse;
+using lz::mono::HomographyResult;
 using lz::terrain::CellSafety;
 using lz::terrain::StereoVerdict;
 
@@ -18,28 +22,175 @@ StereoVerdict verdict(CellSafety s, const std::string& reason) {
   return v;
 }
 
-TEST(FusionRules, StereoVerdictDecidesWhenEverythingIsThere) {
-  const auto safe = verdict(CellSafety::Safe, "ok");
-  const auto unsafe = verdict(CellSafety::Unsafe, "slope 21.0 deg > 10.0 in cell (2,2)");
-  const auto unknown = verdict(CellSafety::Unknown, "coverage 0.05 < 0.30 in cell (2,3)");
-  EXPECT_EQ(fuse({&safe, true, ""}).decision, Decision::Land);
-  const auto a = fuse({&unsafe, true, ""});
+HomographyResult mono(double e_filtered_px, double tracked = 0.95) {
+  HomographyResult r;
+  r.valid = true;
+  r.tracking_ran = true;
+  r.grid_points = 100;
+  r.tracked_points = static_cast<int>(tracked * 100);
+  r.tracked_fraction = tracked;
+  r.e_px = r.e_filtered_px = e_filtered_px;
+  return r;
+}
+
+FusionInput input(const StereoVerdict* s, const HomographyResult* m, int valid_frames = 10) {
+  FusionInput in;
+  in.stereo = s;
+  in.mono = m;
+  in.mono_valid_frames = valid_frames;
+  return in;
+}
+
+FusionConfig cues(const std::string& c) {
+  FusionConfig cfg;
+  cfg.cues = c;
+  return cfg;
+}
+
+const StereoVerdict kSafe = verdict(CellSafety::Safe, "ok");
+const StereoVerdict kUnsafe = verdict(CellSafety::Unsafe, "slope 21.0 deg > 10.0 in cell (2,2)");
+const StereoVerdict kUnknown = verdict(CellSafety::Unknown, "coverage 0.05 < 0.30 in cell (2,3)");
+
+TEST(FusionRules, StereoAloneDecidesAsBefore) {
+  const FusionConfig cfg = cues("stereo");
+  EXPECT_EQ(fuse(input(&kSafe, nullptr), cfg).decision, Decision::Land);
+  EXPECT_EQ(fuse(input(&kSafe, nullptr), cfg).reason, "stereo: ok");
+  const auto a = fuse(input(&kUnsafe, nullptr), cfg);
   EXPECT_EQ(a.decision, Decision::Abort);
   EXPECT_EQ(a.reason, "stereo: slope 21.0 deg > 10.0 in cell (2,2)");
-  const auto u = fuse({&unknown, true, ""});
+  const auto u = fuse(input(&kUnknown, nullptr), cfg);
   EXPECT_EQ(u.decision, Decision::Unknown);
   EXPECT_NE(u.reason.find("coverage"), std::string::npos);
+  // A mono result that would veto is ignored when the mono cue is off.
+  const auto water = mono(5.0);
+  EXPECT_EQ(fuse(input(&kSafe, &water), cfg).decision, Decision::Land);
 }
 
 TEST(FusionRules, NothingUnvouchedBecomesLand) {
-  const auto safe = verdict(CellSafety::Safe, "ok");
-  const auto no_att = fuse({&safe, false, ""});
-  EXPECT_EQ(no_att.decision, Decision::Unknown);
-  EXPECT_EQ(no_att.reason, "imu: no attitude");
-  const auto err = fuse({&safe, true, "match: boom"});
-  EXPECT_EQ(err.decision, Decision::Unknown);
-  EXPECT_EQ(err.reason, "error: match: boom");
-  EXPECT_EQ(fuse({nullptr, true, ""}).decision, Decision::Unknown);
+  const FusionConfig cfg = cues("stereo");
+  FusionInput no_att = input(&kSafe, nullptr);
+  no_att.attitude_ok = false;
+  EXPECT_EQ(fuse(no_att, cfg).decision, Decision::Unknown);
+  EXPECT_EQ(fuse(no_att, cfg).reason, "imu: no attitude");
+  FusionInput err = input(&kSafe, nullptr);
+  err.stereo_error = "match: boom";
+  EXPECT_EQ(fuse(err, cfg).decision, Decision::Unknown);
+  EXPECT_EQ(fuse(err, cfg).reason, "error: match: boom");
+  EXPECT_EQ(fuse(input(nullptr, nullptr), cfg).decision, Decision::Unknown);
+  // Both cues: the mono cue missing keeps LAND away even when stereo vouches.
+  EXPECT_EQ(fuse(input(&kSafe, nullptr)).decision, Decision::Unknown);
+  EXPECT_EQ(fuse(input(&kSafe, nullptr)).reason, "mono: no result");
+}
+
+TEST(FusionRules, BothCuesVouchingLands) {
+  const auto ground = mono(0.05);
+  const auto d = fuse(input(&kSafe, &ground));
+  EXPECT_EQ(d.decision, Decision::Land);
+  EXPECT_EQ(d.reason, "stereo+mono: ok");
+}
+
+TEST(FusionRules, NonRigidMotionVetoesLand) {
+  const auto water = mono(2.5);
+  const auto d = fuse(input(&kSafe, &water));
+  EXPECT_EQ(d.decision, Decision::Abort);
+  EXPECT_EQ(d.reason.rfind("mono: non-rigid surface", 0), 0u) << d.reason;
+  EXPECT_NE(d.reason.find("2.50 px > 1.00"), std::string::npos) << d.reason;
+  // The veto holds even when the stereo branch failed on the frame.
+  FusionInput in = input(nullptr, &water);
+  in.stereo_error = "match: boom";
+  EXPECT_EQ(fuse(in).decision, Decision::Abort);
+  // The threshold comes from the config.
+  FusionConfig lax;
+  lax.mono_max_error_px = 3.0;
+  EXPECT_EQ(fuse(input(&kSafe, &water), lax).decision, Decision::Land);
+}
+
+TEST(FusionRules, StereoGeometryVetoesLandAndBothVetoesAreNamed) {
+  const auto ground = mono(0.05);
+  const auto d = fuse(input(&kUnsafe, &ground));
+  EXPECT_EQ(d.decision, Decision::Abort);
+  EXPECT_EQ(d.reason, "stereo: slope 21.0 deg > 10.0 in cell (2,2)");
+  FusionInput in = input(&kUnsafe, nullptr);
+  in.mono_error = "homography: boom";
+  EXPECT_EQ(fuse(in).decision, Decision::Abort) << "geometry seen is enough to abort";
+  const auto water = mono(2.0);
+  const auto both = fuse(input(&kUnsafe, &water));
+  EXPECT_EQ(both.decision, Decision::Abort);
+  EXPECT_NE(both.reason.find("stereo: slope"), std::string::npos) << both.reason;
+  EXPECT_NE(both.reason.find("mono: non-rigid"), std::string::npos) << both.reason;
+}
+
+TEST(FusionRules, TooLittleTextureOrTooFewDisparitiesIsUnknown) {
+  const auto bare = mono(0.05, 0.1);
+  const auto d = fuse(input(&kSafe, &bare));
+  EXPECT_EQ(d.decision, Decision::Unknown);
+  EXPECT_EQ(d.reason, "mono: too little texture (tracked 0.10 < 0.50)");
+  HomographyResult none;  // nothing tracked: no fit either
+  none.tracking_ran = true;
+  none.grid_points = 100;
+  none.reason = "too few tracked points (0 < 8)";
+  EXPECT_NE(fuse(input(&kSafe, &none)).reason.find("too little texture"), std::string::npos);
+  const auto ground = mono(0.05);
+  const auto u = fuse(input(&kUnknown, &ground));
+  EXPECT_EQ(u.decision, Decision::Unknown);
+  EXPECT_EQ(u.reason, "stereo: coverage 0.05 < 0.30 in cell (2,3)");
+  // Both cues blind: both named.
+  const auto blind = fuse(input(&kUnknown, &bare));
+  EXPECT_NE(blind.reason.find("stereo: coverage"), std::string::npos) << blind.reason;
+  EXPECT_NE(blind.reason.find("mono: too little texture"), std::string::npos) << blind.reason;
+}
+
+TEST(FusionRules, MonoNeedsAFewValidFramesBeforeItVouches) {
+  HomographyResult first;
+  first.reason = "first frame";
+  EXPECT_EQ(fuse(input(&kSafe, &first, 0)).reason, "mono: first frame");
+  const auto ground = mono(0.05);
+  const auto w = fuse(input(&kSafe, &ground, 1));
+  EXPECT_EQ(w.decision, Decision::Unknown);
+  EXPECT_EQ(w.reason, "mono: warming up (1 of 3 frames)");
+  EXPECT_EQ(fuse(input(&kSafe, &ground, 3)).decision, Decision::Land);
+  // A non-rigid surface aborts even during warm-up.
+  const auto water = mono(3.0);
+  EXPECT_EQ(fuse(input(&kSafe, &water, 1)).decision, Decision::Abort);
+}
+
+TEST(FusionRules, MonoAloneReproducesThePapersSeparateTest) {
+  const FusionConfig cfg = cues("mono");
+  const auto ground = mono(0.05), water = mono(2.0);
+  EXPECT_EQ(fuse(input(nullptr, &ground), cfg).decision, Decision::Land);
+  EXPECT_EQ(fuse(input(nullptr, &ground), cfg).reason, "mono: ok");
+  EXPECT_EQ(fuse(input(nullptr, &water), cfg).decision, Decision::Abort);
+  // Stereo geometry is not consulted when only the mono cue runs (the paper's Table 1).
+  EXPECT_EQ(fuse(input(&kUnsafe, &ground), cfg).decision, Decision::Land);
+}
+
+TEST(FusionRules, SameErrorOnBothBranchesIsNamedOnce) {
+  FusionInput in = input(nullptr, nullptr);
+  in.stereo_error = "expired";
+  in.mono_error = "expired";
+  EXPECT_EQ(fuse(in).reason, "error: expired");
+}
+
+TEST(FusionRules, ConfigErrorsNameTheKey) {
+  auto key = [](const FusionConfig& c) {
+    try {
+      lz::fusion::validateFusionConfig(c);
+    } catch (const lz::InputError& e) {
+      return e.field();
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(key(FusionConfig{}), "no error");
+  EXPECT_EQ(key(cues("lidar")), "fusion.cues");
+  FusionConfig c;
+  c.mono_max_error_px = 0;
+  EXPECT_EQ(key(c), "fusion.mono_max_error_px");
+  c = {};
+  c.mono_min_tracked_fraction = 1.5;
+  EXPECT_EQ(key(c), "fusion.mono_min_tracked_fraction");
+  c = {};
+  c.mono_warmup_frames = 0;
+  EXPECT_EQ(key(c), "fusion.mono_warmup_frames");
 }
 
 }  // namespace

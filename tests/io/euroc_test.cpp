@@ -100,6 +100,7 @@ lz::FrameTruth makeTruth(int i) {
     t.max_slope_deg = std::nextafter(4.5 + i, 100.0);
     t.max_roughness_m = i == 1 ? std::nan("") : 0.015 * i;  // mixed known / unknown
     t.textured = (i + 1) % 2;
+    t.nonrigid = i % 4 == 0 ? 1 : 0;
   }
   return t;
 }
@@ -163,7 +164,7 @@ TEST(Euroc, RoundTripImagesImuTruthCalibration) {
   EXPECT_EQ(firstLine(mav0 / "state_groundtruth_estimate0" / "data.csv"),
             "#timestamp,p_RS_R_x [m],p_RS_R_y [m],p_RS_R_z [m],q_RS_w [],q_RS_x [],q_RS_y [],q_RS_z []");
   EXPECT_EQ(firstLine(mav0 / "lz_truth.csv"),
-            "#timestamp [ns],altitude_m,footprint_safe,max_slope_deg,max_roughness_m,textured");
+            "#timestamp [ns],altitude_m,footprint_safe,max_slope_deg,max_roughness_m,textured,nonrigid");
   EXPECT_TRUE(fs::exists(mav0 / "cam1" / "data" / (std::to_string(d.t[3]) + ".png")));
   EXPECT_NE(readText(mav0 / "lz_truth.csv").find(",nan,"), std::string::npos);
   const std::string gt = readText(mav0 / "state_groundtruth_estimate0" / "data.csv");
@@ -193,6 +194,7 @@ TEST(Euroc, RoundTripImagesImuTruthCalibration) {
     EXPECT_TRUE(sameOrBothNan(t->max_slope_deg, d.truth[i].max_slope_deg));
     EXPECT_TRUE(sameOrBothNan(t->max_roughness_m, d.truth[i].max_roughness_m));
     EXPECT_EQ(t->textured, d.truth[i].textured);
+    EXPECT_EQ(t->nonrigid, d.truth[i].nonrigid);
   }
   EXPECT_FALSE(reader.truth(d.t[0] + 1).has_value());
 
@@ -285,6 +287,7 @@ TEST(Euroc, ColourAnd16BitImagesAreConvertedToGrey) {
   EXPECT_TRUE(std::isnan(t->altitude_m));
   EXPECT_EQ(t->footprint_safe, -1);
   EXPECT_EQ(t->textured, -1);
+  EXPECT_EQ(t->nonrigid, -1);
 }
 
 TEST(Euroc, PairsByTimestampAndToleratesCrlfAndWhitespace) {
@@ -439,6 +442,38 @@ TEST(Euroc, BadCameraAndTruthRowsNameFileAndLine) {
     appendText(dir.path() / "mav0/lz_truth.csv", std::to_string(kT0 + 5) + ",1.0,2,3.0,0.1,1\n");
     expectReaderError(dir.str(), "mav0/lz_truth.csv", "line 4", "footprint_safe");
   }
+  {
+    TempDir dir;
+    writeDataset(dir.str(), 2, 4);
+    appendText(dir.path() / "mav0/lz_truth.csv", std::to_string(kT0 + 5) + ",1.0,1,3.0,0.1,1,7\n");
+    expectReaderError(dir.str(), "mav0/lz_truth.csv", "line 4", "nonrigid");
+  }
+  {
+    TempDir dir;
+    writeDataset(dir.str(), 2, 4);
+    appendText(dir.path() / "mav0/lz_truth.csv", std::to_string(kT0 + 5) + ",1.0,1,3.0,0.1,1,0,9\n");
+    expectReaderError(dir.str(), "mav0/lz_truth.csv", "line 4", "7 columns");
+  }
+}
+
+// Recordings made before the nonrigid column: 6 columns still read, nonrigid unknown.
+TEST(Euroc, ReadsOldSixColumnTruth) {
+  TempDir dir;
+  const Dataset d = writeDataset(dir.str(), 2, 4);
+  writeText(dir.path() / "mav0/lz_truth.csv",
+            "#timestamp [ns],altitude_m,footprint_safe,max_slope_deg,max_roughness_m,textured\n" +
+                std::to_string(d.t[0]) + ",2.5,1,3.0,0.01,1\n" + std::to_string(d.t[1]) + ",2.4,0,nan,0.2,0\n");
+  const lz::io::EurocReader reader(dir.str());
+  const std::optional<lz::FrameTruth> t0 = reader.truth(d.t[0]), t1 = reader.truth(d.t[1]);
+  ASSERT_TRUE(t0.has_value());
+  ASSERT_TRUE(t1.has_value());
+  EXPECT_DOUBLE_EQ(t0->altitude_m, 2.5);
+  EXPECT_EQ(t0->footprint_safe, 1);
+  EXPECT_EQ(t0->textured, 1);
+  EXPECT_EQ(t0->nonrigid, -1);
+  EXPECT_EQ(t1->footprint_safe, 0);
+  EXPECT_TRUE(std::isnan(t1->max_slope_deg));
+  EXPECT_EQ(t1->nonrigid, -1);
 }
 
 TEST(Euroc, TruthAndCalibrationAreOptional) {

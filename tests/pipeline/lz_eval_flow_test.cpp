@@ -259,3 +259,29 @@ TEST(LzEvalFlow, BadInputExitsTwoNamingThePath) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(LzEvalFlow, PlotDrawsTheSeries) {
+  TempDir tmp("flow_plot"), plots("flow_plot_out");
+  for (int k = 0; k < 8; ++k) {
+    ASSERT_TRUE(cv::imwrite((tmp.path / cv::format("f_%02d.png", k)).string(), aloeFrame(k, false)));
+  }
+  const std::string png = (plots.path / "e.png").string();
+  std::string out;
+  ASSERT_EQ(runCommand(binary("lz-eval") + " flow --images " + tmp.path.string() + " --plot " + png, out), 0) << out;
+  const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty()) << out;
+  EXPECT_EQ(img.cols, 1000);
+  // The filtered series is drawn in blue (BGR 200, 80, 0) and the threshold in red.
+  cv::Mat blue, red;
+  cv::inRange(img, cv::Scalar(150, 40, 0), cv::Scalar(255, 120, 60), blue);
+  cv::inRange(img, cv::Scalar(0, 0, 180), cv::Scalar(60, 60, 255), red);
+  EXPECT_GT(cv::countNonZero(blue), 200);
+  EXPECT_GT(cv::countNonZero(red), 200);
+  EXPECT_EQ(runCommand(binary("lz-eval") + " flow --images " + tmp.path.string() + " --plot /nonexistent/dir/e.png", out),
+            2);
+  EXPECT_NE(out.find("/nonexistent/dir/e.png"), std::string::npos) << out;
+}
+
+}  // namespace

@@ -105,7 +105,7 @@ TEST(Replay, WithoutImuNothingLands) {
   ASSERT_EQ(run.decisions.size(), static_cast<size_t>(kFrames));
   for (const auto& d : run.decisions) {
     EXPECT_EQ(d.decision, lz::Decision::Unknown) << lz::pipeline::toJsonLine(d);
-    EXPECT_EQ(d.reason, "imu: no attitude");
+    EXPECT_NE(d.reason.find("imu: no attitude"), std::string::npos) << d.reason;  // the stereo cue's say
   }
 }
 

@@ -41,15 +41,20 @@ TEST_P(RenderPerf, TimesA1280x720Pair) {
   Pose p;
   p.R_world_body << 1, 0, 0, 0, -1, 0, 0, 0, -1;
   p.p_world_body = Eigen::Vector3d(0, 0, 3.0);
+  // Time-varying scenes at an instant with downwash (3 m, exposure of a descent to there).
+  SurfaceState st;
+  st.time_s = 5.0;
+  st.altitude_m = 3.0;
+  st.downwash_exposure_s = 1.5;
   cv::Mat l, r;
-  renderer.render(p, 1, l, r);  // warm-up
+  renderer.render(p, 1, l, r, st);  // warm-up
   const int reps = std::getenv("LZ_SIM_REPS") ? std::atoi(std::getenv("LZ_SIM_REPS")) : 5;
   // Best of reps: the machine is shared, the minimum is the least disturbed measurement.
   double t_render = 1e30, cpu_render = 1e30;
   for (int i = 0; i < reps; ++i) {
     t0 = Clock::now();
     const double c0 = cpuMs();
-    renderer.render(p, static_cast<uint64_t>(i), l, r);
+    renderer.render(p, static_cast<uint64_t>(i), l, r, st);
     t_render = std::min(t_render, msSince(t0));
     cpu_render = std::min(cpu_render, cpuMs() - c0);
   }
@@ -63,6 +68,7 @@ TEST_P(RenderPerf, TimesA1280x720Pair) {
   EXPECT_LT(t_render, 1000.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, RenderPerf, ::testing::Values("flat", "steps"));
+INSTANTIATE_TEST_SUITE_P(Scenes, RenderPerf,
+                         ::testing::Values("flat", "steps", "water", "leaves", "trees"));
 
 }  // namespace

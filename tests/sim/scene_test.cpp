@@ -153,7 +153,7 @@ TEST_P(IntersectAgreesWithHeight, RandomRays) {
 INSTANTIATE_TEST_SUITE_P(Scenes, IntersectAgreesWithHeight,
                          ::testing::Values(scene("flat"), scene("flat", 3.0), scene("slope", 20.0),
                                            scene("box"), scene("steps"), scene("steps", 5.0), scene("tables"),
-                                           scene("tarmac")),
+                                           scene("tarmac"), scene("water"), scene("leaves"), scene("trees")),
                          [](const ::testing::TestParamInfo<SceneConfig>& info) {
                            return info.param.type + std::to_string(static_cast<int>(info.param.slope_deg));
                          });
@@ -323,6 +323,64 @@ TEST(Scene, TablesStandUnderTheOrigin) {
   EXPECT_NEAR(w.height(0, 0) - 0.25, 0.75, 1e-12);
   EXPECT_EQ(w.boxes().size(), 6u);
   EXPECT_NEAR(w.height(10, 10), 0.25, 1e-12);
+}
+
+}  // namespace
+
+namespace {
+
+// Tree crowns are a cap (the upper half of an ellipsoid) on a vertical wall down to the ground (walls
+// break CurvedSurfacesAgreeWithHeight's every-hit-on-height() check, so crowns get their own). Rays
+// from all around and at all heights: cap hits lie on height() with its normal, wall hits have a
+// horizontal normal and lie between the heights just outside and just inside, and every distance
+// agrees with brute-force marching of height().
+TEST(Scene, TreeCrownsIntersectAgreesWithHeight) {
+  const HeightField w(scene("trees"));
+  ASSERT_GE(w.crowns().size(), 2u);
+  for (const lz::sim::CrownPrimitive& c : w.crowns()) {
+    EXPECT_GT(c.cz, 0.25) << "the equator is above the ground";
+    EXPECT_NEAR(w.height(c.cx, c.cy), c.cz + c.c, 1e-9);
+  }
+  EXPECT_NEAR(w.height(w.crowns()[0].cx, w.crowns()[0].cy), 0.25 + 2.5, 1e-9);  // crown top 2.5 m above ground
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> xy(-6.0, 6.0), z(0.3, 5.0), tilt(0.3, 1.55), az(-M_PI, M_PI);
+  int cap = 0, wall = 0;
+  for (int i = 0; i < 4000; ++i) {
+    const Eigen::Vector3d o(xy(rng), xy(rng), z(rng));
+    if (o.z() <= w.height(o.x(), o.y()) + 1e-3) continue;  // start outside the solids
+    const double th = tilt(rng), ph = az(rng);
+    const Eigen::Vector3d d(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), -std::cos(th));
+    Hit hit;
+    if (!w.intersect(o, d, hit, 40.0)) continue;
+    EXPECT_NEAR((o + hit.t * d - hit.point).norm(), 0.0, 1e-9);
+    EXPECT_LE(hit.normal.dot(d), 1e-9) << "ray " << i;
+    const bool on_crown = hit.point.z() > 0.25 + 1e-6;
+    if (on_crown && std::abs(hit.normal.z()) < 1e-12) {
+      ++wall;
+      const Eigen::Vector3d out = hit.point + 1e-7 * hit.normal, in = hit.point - 1e-7 * hit.normal;
+      EXPECT_LE(hit.point.z(), w.height(in.x(), in.y()) + 1e-9) << "ray " << i;
+      EXPECT_GE(hit.point.z(), w.height(out.x(), out.y()) - 1e-9) << "ray " << i;
+    } else {
+      cap += on_crown;
+      EXPECT_NEAR(hit.point.z(), w.height(hit.point.x(), hit.point.y()), 1e-7) << "ray " << i;
+      const double e = 1e-7, x = hit.point.x(), y = hit.point.y();
+      const double gx = (w.height(x + e, y) - w.height(x - e, y)) / (2 * e);
+      const double gy = (w.height(x, y + e) - w.height(x, y - e)) / (2 * e);
+      if (std::abs(gx) < 20 && std::abs(gy) < 20) {
+        EXPECT_GT(Eigen::Vector3d(-gx, -gy, 1).normalized().dot(hit.normal), 0.999) << "ray " << i;
+      }
+    }
+    if (i % 8 == 0) {
+      EXPECT_NEAR(hit.t, marchRay(w, o, d, 2e-4), 1e-6) << "ray " << i;
+    }
+  }
+  EXPECT_GT(cap, 200);
+  EXPECT_GT(wall, 50);
+  // Inside a crown, no crown surface is hit (only the ground, through it).
+  Hit hit;
+  const lz::sim::CrownPrimitive& c0 = w.crowns()[0];
+  ASSERT_TRUE(w.intersect(Eigen::Vector3d(c0.cx, c0.cy, c0.cz), Eigen::Vector3d(0, 0, -1), hit));
+  EXPECT_NEAR(hit.point.z(), 0.25, 1e-12);
 }
 
 }  // namespace

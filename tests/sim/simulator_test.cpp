@@ -43,6 +43,7 @@ TEST(Simulator, FramesAndTimes) {
               1e-9);
   EXPECT_EQ(f.truth.footprint_safe, 1);  // flat ground
   EXPECT_EQ(f.truth.textured, 1);
+  EXPECT_EQ(f.truth.nonrigid, 0);
   EXPECT_THROW(sim.renderFrame(sim.frameCount()), std::out_of_range);
 }
 

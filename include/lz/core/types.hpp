@@ -29,6 +29,7 @@ struct FrameTruth {
   double max_slope_deg = std::nan("");
   double max_roughness_m = std::nan("");
   int textured = -1;                  ///< 0 when the footprint is a textureless patch
+  int nonrigid = -1;                  ///< 1 when the footprint holds a non-rigid surface (water, moving leaves of a tree)
 };
 
 /// A raw stereo pair from a source (8-bit grey, unrectified, cam0 = left).

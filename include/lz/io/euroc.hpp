@@ -4,7 +4,8 @@
 //   <root>/mav0/imu0/data.csv, imu0/sensor.yaml
 //   <root>/mav0/state_groundtruth_estimate0/data.csv   (pose, EuRoC layout)
 //   <root>/mav0/lz_truth.csv      (per frame: t_ns, altitude_m, footprint_safe, max_slope_deg,
-//                                  max_roughness_m, textured)
+//                                  max_roughness_m, textured, nonrigid; files without the
+//                                  7th column read with nonrigid = -1)
 //   <root>/stereo_calibration.yaml (lz::io::writeStereoCalibration)
 // IMU values are written with round-trip precision so replay reproduces the simulator exactly.
 #include <cstdint>

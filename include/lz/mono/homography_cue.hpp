@@ -31,11 +31,11 @@ struct HomographyCueConfig {
   int lk_levels = 3;                   ///< pyramid levels above the full image (0 = no pyramid)
   int lk_max_iter = 30;                ///< Lucas-Kanade iterations per level at most
   double lk_epsilon = 0.01;            ///< Lucas-Kanade stops when the update is below this (px)
-  double lk_min_eig_threshold = 1e-4;  ///< OpenCV minEigThreshold: drops textureless points
-  double fb_check_px = 0.0;            ///< drop a point whose forward-backward track misses by more (px; 0 = off)
+  double lk_min_eig_threshold = 1e-3;  ///< OpenCV minEigThreshold: drops textureless points (1e-4 lets sensor noise through)
+  double fb_check_px = 1.0;            ///< drop a point whose forward-backward track misses by more (px; 0 = off): bad tracks otherwise dominate the RMS
   std::string fit = "least_squares";   ///< least_squares (paper: all tracked points) | ransac
   double ransac_reproj_px = 1.0;       ///< ransac: inlier threshold (px)
-  double lowpass_cutoff_hz = 2.0;      ///< first-order low-pass cut-off on e (Hz)
+  double lowpass_cutoff_hz = 1.0;      ///< first-order low-pass cut-off on e (Hz)
   double lowpass_max_gap_s = 0.5;      ///< a longer gap between valid frames restarts the filter (s)
   int cell_grid_cols = 8;              ///< per-cell error: image cells across
   int cell_grid_rows = 6;              ///< per-cell error: image cells down
@@ -57,6 +57,7 @@ struct HomographyResult {
   double e_px = kNaN;             ///< RMS residual over all tracked points (px); NaN when !valid
   double e_inliers_px = kNaN;     ///< RMS residual over the fit's inliers (= e_px for least_squares)
   double e_filtered_px = kNaN;    ///< low-passed e_px; NaN when !valid (invalid frames do not feed the filter)
+  bool tracking_ran = false;      ///< false on a first frame or a restart: nothing was tracked yet
   double tracked_fraction = 0.0;  ///< tracked_points / grid_points, in [0, 1] (0 on the first frame)
   int grid_points = 0;            ///< points sampled on the grid
   int tracked_points = 0;         ///< points tracked (status ok, inside the image, forward-backward ok)

@@ -31,6 +31,8 @@ struct DecisionRecord {
   double roughness_m = std::nan("");
   double coverage = std::nan("");
   double height_m = std::nan("");
+  double homography_error_px = std::nan("");
+  double tracked_fraction = std::nan("");
   FrameTruth truth;
 };
 

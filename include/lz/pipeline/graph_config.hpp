@@ -5,7 +5,9 @@
 #include <string>
 #include <vector>
 
+#include "lz/fusion/fusion_rules.hpp"
 #include "lz/imu/madgwick_filter.hpp"
+#include "lz/mono/homography_cue.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/cloud_builder.hpp"
 #include "lz/stereo/disparity_band.hpp"
@@ -70,6 +72,8 @@ struct GraphConfig {
   ImuStageConfig imu;
   GridStageConfig grid;
   terrain::FootprintConfig footprint;
+  mono::HomographyCueConfig mono;  ///< the monocular (homography) cue
+  fusion::FusionConfig fusion;     ///< which cues run, and the rules that join them
   RuntimeConfig runtime;
   OutputsConfig outputs;
 };

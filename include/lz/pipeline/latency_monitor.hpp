@@ -31,7 +31,7 @@ class LatencySeries {
 };
 
 /// The graph's stages, in order along the stereo chain.
-enum class Stage : int { Rectify = 0, Match, Cloud, Grid, Decide, Sink, Overlay, Imu, kCount };
+enum class Stage : int { Rectify = 0, Match, Cloud, Grid, Homography, Decide, Sink, Overlay, Imu, kCount };
 const char* stageName(Stage s);
 
 class LatencyMonitor {
@@ -55,6 +55,9 @@ class LatencyMonitor {
 
   /// Items handed to stage s but not yet started by it (for chain stages).
   int64_t queueDepth(Stage s) const;
+  /// The stage whose output feeds s (for queue depths): by default the previous chain stage;
+  /// Homography follows Rectify, and Decide follows Grid (or Homography when stereo is off).
+  void setPredecessor(Stage s, Stage prev) { pred_[idx(s)] = static_cast<int>(prev); }
   uint64_t started(Stage s) const { return started_[idx(s)].load(); }
   uint64_t finished(Stage s) const { return finished_[idx(s)].load(); }
   uint64_t errors(Stage s) const { return errors_[idx(s)].load(); }
@@ -106,6 +109,14 @@ class LatencyMonitor {
   std::array<std::atomic<uint64_t>, kStages> errors_{};
   std::array<std::atomic<int64_t>, kStages> max_queue_{};
   std::array<LatencySeries, kStages> series_;
+  std::array<int, kStages> pred_ = defaultPredecessors();
+  static constexpr std::array<int, kStages> defaultPredecessors() {
+    std::array<int, kStages> p{};
+    for (int i = 0; i < kStages; ++i) p[static_cast<size_t>(i)] = i - 1;
+    p[static_cast<size_t>(Stage::Homography)] = static_cast<int>(Stage::Rectify);
+    p[static_cast<size_t>(Stage::Decide)] = static_cast<int>(Stage::Grid);
+    return p;
+  }
   LatencySeries e2e_;
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "lz/core/types.hpp"
+#include "lz/mono/homography_cue.hpp"
 #include "lz/stereo/matcher.hpp"
 #include "lz/terrain/footprint.hpp"
 #include "lz/terrain/point_cloud.hpp"
@@ -56,6 +57,13 @@ struct VerdictMsg {
   double height_m = std::nan("");
 };
 
+/// rectify -> homography -> decide (joined with VerdictMsg by seq)
+struct MonoMsg {
+  FrameHeader hdr;
+  std::shared_ptr<const mono::HomographyResult> result;  ///< null when the stage failed or was skipped
+  int valid_run = 0;                                     ///< valid results in a row, this one included
+};
+
 /// decide -> sink
 struct DecisionMsg {
   FrameHeader hdr;
@@ -65,6 +73,8 @@ struct DecisionMsg {
   double roughness_m = std::nan("");
   double coverage = std::nan("");
   double height_m = std::nan("");
+  double homography_error_px = std::nan("");  ///< mono cue: low-passed e
+  double tracked_fraction = std::nan("");     ///< mono cue: share of grid points tracked
 };
 
 }  // namespace lz::pipeline

@@ -1,8 +1,14 @@
 #pragma once
 // Builds the whole oneTBB flow graph from the config, in one place:
 //
-//   frame gateway (async_node) -> rectify -> match (serial) -> cloud+gravity -> grid+footprint -+-> decide -> sink
-//   imu gateway (async_node)   -> imu (serial Madgwick) -> AttitudeBuffer (read by cloud)     +-> overlay (rejecting)
+//   frame gateway (async_node) -> rectify -+-> match (serial) -> cloud+gravity -> grid+footprint -+-> join -> decide -> sink
+//                                          |                                                      +-> overlay (rejecting)
+//                                          +-> homography (serial, keeps the previous frame) -------> join (by seq)
+//   imu gateway (async_node)   -> imu (serial Madgwick) -> AttitudeBuffer (read by cloud)
+//
+// fusion.cues picks the branches: both (joined by frame seq in a key-matching join_node), stereo or
+// mono alone (the other branch is not built and decide takes the one result). Every node emits one
+// message per frame, failed or not, so the join never holds a frame that cannot complete.
 //
 // Every chain edge is bounded by the entry limiter (FrameAdmission): at most max_in_flight frames
 // are anywhere in the chain, so no queue can grow with the input rate. The IMU edge is bounded by a
@@ -15,6 +21,7 @@
 #include <atomic>
 #include <limits>
 #include <memory>
+#include <tuple>
 
 #include "lz/core/stereo_calibration.hpp"
 #include "lz/imu/attitude_buffer.hpp"
@@ -24,6 +31,7 @@
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/latency_monitor.hpp"
 #include "lz/pipeline/messages.hpp"
+#include "lz/mono/homography_cue.hpp"
 #include "lz/stereo/cloud_builder.hpp"
 #include "lz/stereo/disparity_band.hpp"
 #include "lz/stereo/rectifier.hpp"
@@ -51,6 +59,7 @@ class StereoGraph {
  private:
   using FrameIn = tbb::flow::async_node<tbb::flow::continue_msg, StereoFrame>;
   using ImuIn = tbb::flow::async_node<tbb::flow::continue_msg, ImuSample>;
+  using Joined = std::tuple<VerdictMsg, MonoMsg>;  // decide's input; a cue that is off leaves its part empty
   void build();
 
   const GraphConfig cfg_;
@@ -66,6 +75,8 @@ class StereoGraph {
   std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};
   std::unique_ptr<stereo::CloudBuilder> cloud_;
   std::unique_ptr<terrain::TerrainGrid> grid_;
+  std::unique_ptr<mono::HomographyCue> mono_cue_;  // used only by the serial homography node
+  int mono_valid_run_ = 0;                          // homography node only
   imu::MadgwickFilter madgwick_;
   imu::AttitudeBuffer attitude_;
   std::atomic<int> imu_queued_{0};
@@ -78,7 +89,11 @@ class StereoGraph {
   std::unique_ptr<tbb::flow::function_node<RectifiedMsg, DisparityMsg>> match_;
   std::unique_ptr<tbb::flow::function_node<DisparityMsg, CloudMsg>> cloud_node_;
   std::unique_ptr<tbb::flow::function_node<CloudMsg, VerdictMsg>> grid_node_;
-  std::unique_ptr<tbb::flow::function_node<VerdictMsg, DecisionMsg>> decide_;
+  std::unique_ptr<tbb::flow::function_node<RectifiedMsg, MonoMsg>> homography_;
+  std::unique_ptr<tbb::flow::join_node<Joined, tbb::flow::key_matching<uint64_t>>> join_;
+  std::unique_ptr<tbb::flow::function_node<VerdictMsg, Joined>> stereo_alone_;
+  std::unique_ptr<tbb::flow::function_node<MonoMsg, Joined>> mono_alone_;
+  std::unique_ptr<tbb::flow::function_node<Joined, DecisionMsg>> decide_;
   std::unique_ptr<tbb::flow::function_node<DecisionMsg, tbb::flow::continue_msg>> sink_node_;
   std::unique_ptr<tbb::flow::function_node<VerdictMsg, tbb::flow::continue_msg, tbb::flow::rejecting>> overlay_;
   std::unique_ptr<tbb::flow::function_node<ImuSample, tbb::flow::continue_msg>> imu_node_;

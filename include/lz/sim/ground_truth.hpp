@@ -1,7 +1,9 @@
 #pragma once
 // Whether the footprint under the drone is safe, from the exact height field: the footprint is cut
 // into cells in the level frame (lz/core/geometry.hpp), each cell gets a least-squares plane fit of
-// densely sampled true heights, and the same slope/roughness limits as the pipeline apply.
+// densely sampled true heights, and the same slope/roughness limits as the pipeline apply. A
+// footprint touching a non-rigid surface (HeightField::nonrigid: water, tree crowns) gets nonrigid = 1
+// and is unsafe; otherwise nonrigid = 0.
 #include "lz/core/types.hpp"
 #include "lz/sim/scene.hpp"
 #include "lz/sim/trajectory.hpp"

@@ -25,7 +25,11 @@ class StereoRenderer {
   StereoRenderer(const StereoCalibration& calib, const HeightField& world, const RenderConfig& cfg);
 
   /// Renders cam0 (left) and cam1 (right) for cam0 pose T_world_cam0. noise_seed makes the noise
-  /// deterministic (use a per-frame seed). Outputs CV_8UC1 of calib.image_size.
+  /// deterministic (use a per-frame seed). Outputs CV_8UC1 of calib.image_size. Time-varying
+  /// surfaces are shown at `surface` (both cameras at the same instant).
+  void render(const Pose& T_world_cam0, uint64_t noise_seed, cv::Mat& left, cv::Mat& right,
+              const SurfaceState& surface) const;
+  /// As above for a still scene: SurfaceState{} (t = 0, no downwash).
   void render(const Pose& T_world_cam0, uint64_t noise_seed, cv::Mat& left, cv::Mat& right) const;
 
   /// Ground-truth depth (metres along the optical axis, CV_32F, 0 = no hit) for an ideal pinhole

@@ -33,6 +33,7 @@ struct SimFrame {
   cv::Mat left, right;            ///< CV_8UC1
   Pose T_world_cam0;
   FrameTruth truth;
+  SurfaceState surface;           ///< the instant the time-varying surfaces were rendered at
 };
 
 class Simulator {
@@ -44,7 +45,13 @@ class Simulator {
 
   size_t frameCount() const;
   int64_t frameTimeNs(size_t i) const;
+  /// Frame i with its surfaces at surfaceState(i).
   SimFrame renderFrame(size_t i) const;
+  /// Frame i (pose, noise, truth) with the surfaces at a given instant instead.
+  SimFrame renderFrame(size_t i, const SurfaceState& surface) const;
+  /// The surface instant of frame i: its time, the rotor centre (cam0 x-y), the altitude above the
+  /// surface below it and the downwash exposure integrated along the trajectory up to it.
+  SurfaceState surfaceState(size_t i) const;
   /// Every frame, rendered in parallel (oneTBB) into memory.
   std::vector<SimFrame> renderAll() const;
   const std::vector<ImuSample>& imu() const { return imu_; }
@@ -61,6 +68,7 @@ class Simulator {
   StereoCalibration calib_;
   StereoRenderer renderer_;
   std::vector<ImuSample> imu_;
+  std::vector<double> exposure_;  // downwash exposure at each frame time
 };
 
 }  // namespace lz::sim

@@ -1,0 +1,31 @@
+#pragma once
+// A landing trial as in the paper: the drone descends and stops at the first decision that says
+// danger. Evaluated on the decision stream of one simulated descent (the trajectory does not depend
+// on the decisions before the stop, so the first stop is where the closed loop would have stopped).
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "lz/pipeline/decision_sink.hpp"
+
+namespace lz::pipeline {
+
+struct TrialRules {
+  int unknown_hold_frames = 5;  ///< UNKNOWN for this many frames in a row stops the descent too (1 = any UNKNOWN)
+};
+
+struct TrialOutcome {
+  bool landed = false;                  ///< no stop: the descent reached its end
+  int64_t stop_seq = -1;                ///< the frame that stopped it (-1 when landed)
+  Decision stop_decision = Decision::Land;
+  std::string stop_reason;
+  double stop_altitude_m = std::nan(""); ///< true camera height at the stop (NaN when landed or unknown)
+  int truth_safe_at_stop = -1;          ///< ground truth at the stop frame (or the last frame when landed)
+  size_t frames = 0;                    ///< decisions looked at
+};
+
+/// decisions: one descent's frame decisions in seq order (heartbeats, seq -1, stop it like an ABORT).
+TrialOutcome evaluateTrial(const std::vector<DecisionRecord>& decisions, const TrialRules& rules = {});
+
+}  // namespace lz::pipeline
