@@ -35,7 +35,7 @@ struct FlowOptions {
   double cutoff_hz = mono::HomographyCueConfig{}.lowpass_cutoff_hz;
   double fps = 0.0;  // 0 = not given
   std::string plot_path;
-  double threshold_px = 1.0;  // drawn on the plot (the fusion default, fusion.mono_max_error_px)
+  double threshold_px = 1.5;  // drawn on the plot (the fusion default, fusion.mono_max_error_px)
 };
 
 const std::vector<std::string>& imageExtensions() {

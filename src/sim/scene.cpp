@@ -480,10 +480,56 @@ void HeightField::buildRelief(double blade_height_m) {
     h = static_cast<float>(blade_height_m * std::clamp(0.5 + 0.25 * static_cast<double>(h), 0.0, 1.0));
     relief_max_ = std::max(relief_max_, static_cast<double>(h));
   }
+  // Block maxima for empty-space skipping: block (bi, bj) covers cells bi*B .. bi*B+B-1, whose
+  // bilinear surface never exceeds its corners, texels bi*B .. bi*B+B (inclusive, wrapped).
+  const int nb = relief_n_ / kReliefBlock;
+  relief_block_max_.assign(static_cast<size_t>(nb) * static_cast<size_t>(nb), 0.0f);
+  for (int bj = 0; bj < nb; ++bj) {
+    for (int bi = 0; bi < nb; ++bi) {
+      float m = 0;
+      for (int j = bj * kReliefBlock; j <= (bj + 1) * kReliefBlock; ++j)
+        for (int i = bi * kReliefBlock; i <= (bi + 1) * kReliefBlock; ++i) m = std::max(m, reliefAt(i, j));
+      relief_block_max_[static_cast<size_t>(bj) * static_cast<size_t>(nb) + static_cast<size_t>(bi)] = m;
+    }
+  }
 }
 
 bool HeightField::intersectRelief(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_lo, double t_hi,
                                   double& t_out, Eigen::Vector3d& normal) const {
+  // Coarse DDA over blocks of kReliefBlock cells: a block whose highest corner lies below the ray
+  // all the way across (the ray's height above the ground is linear in t, so its minimum over the
+  // block is at an end) cannot be hit and is skipped; the others are searched cell by cell.
+  const double bs = relief_texel_m_ * kReliefBlock, inv = 1.0 / bs;
+  const int nb = relief_n_ / kReliefBlock;
+  const unsigned bmask = static_cast<unsigned>(nb - 1);
+  const double G0 = o.z() - cfg_.ground_z_m - ground_slope_ * o.x(), G1 = d.z() - ground_slope_ * d.x();
+  double t = t_lo;
+  int i = static_cast<int>(std::floor((o.x() + t * d.x()) * inv)), j = static_cast<int>(std::floor((o.y() + t * d.y()) * inv));
+  const int di = d.x() > 0 ? 1 : -1, dj = d.y() > 0 ? 1 : -1;
+  const double dtu = d.x() != 0 ? bs / std::abs(d.x()) : kInf, dtv = d.y() != 0 ? bs / std::abs(d.y()) : kInf;
+  double tu = d.x() != 0 ? ((i + (d.x() > 0 ? 1 : 0)) * bs - o.x()) / d.x() : kInf;
+  double tv = d.y() != 0 ? ((j + (d.y() > 0 ? 1 : 0)) * bs - o.y()) / d.y() : kInf;
+  for (int guard = 0; guard < 1000000 && t <= t_hi; ++guard) {
+    const double t_exit = std::min({tu, tv, t_hi});
+    const float bmax = relief_block_max_[(static_cast<unsigned>(j) & bmask) * static_cast<unsigned>(nb) +
+                                         (static_cast<unsigned>(i) & bmask)];
+    const double g_min = std::min(G0 + G1 * t, G0 + G1 * t_exit);
+    if (g_min <= static_cast<double>(bmax) + 1e-12 && intersectReliefCells(o, d, t, t_exit, t_out, normal)) return true;
+    if (t_exit >= t_hi) break;
+    t = t_exit;
+    if (tu <= tv) {
+      i += di;
+      tu += dtu;
+    } else {
+      j += dj;
+      tv += dtv;
+    }
+  }
+  return false;
+}
+
+bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_lo, double t_hi,
+                                       double& t_out, Eigen::Vector3d& normal) const {
   // 2-D DDA through the relief grid's cells along the ray; inside a cell the bilinear surface minus
   // the ray's height above the ground plane is a quadratic in t, solved exactly.
   const double s = relief_texel_m_, inv = relief_inv_texel_;

@@ -94,7 +94,7 @@ TEST(FusionRules, NonRigidMotionVetoesLand) {
   const auto d = fuse(input(&kSafe, &water));
   EXPECT_EQ(d.decision, Decision::Abort);
   EXPECT_EQ(d.reason.rfind("mono: non-rigid surface", 0), 0u) << d.reason;
-  EXPECT_NE(d.reason.find("2.50 px > 1.00"), std::string::npos) << d.reason;
+  EXPECT_NE(d.reason.find("2.50 px > 1.50"), std::string::npos) << d.reason;
   // The veto holds even when the stereo branch failed on the frame.
   FusionInput in = input(nullptr, &water);
   in.stereo_error = "match: boom";

@@ -1,5 +1,5 @@
 // Issue 4 acceptance: landing trials as in the paper (descend, stop at the first danger) over ten
-// seeds per surface, fused cues, through the real graph (deterministic mode, a small rig for speed).
+// seeds per surface, fused cues, through the real graph (deterministic mode).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -18,15 +18,14 @@ constexpr int kSeeds = 10;
 std::vector<TrialOutcome> trials(const std::string& scene, const std::vector<std::string>& extra = {}) {
   std::vector<TrialOutcome> out;
   for (int seed = 1; seed <= kSeeds; ++seed) {
+    // The default ZED-like rig (1280x720; at half resolution grass blades alias and stereo cannot
+    // vouch for it), 10 fps, a 3 m -> 1 m descent with a short hover.
     std::vector<std::string> sets = {"runtime.deterministic=true",
                                      "sim.fps=10",
-                                     "sim.rig.width=640",
-                                     "sim.rig.height=360",
-                                     "sim.rig.focal_px=350",
-                                     "matcher.num_disparities=64",
-                                     "matcher.block_size=11",
-                                     "sim.trajectory.start_alt_m=4",
+                                     "sim.trajectory.start_alt_m=3",
                                      "sim.trajectory.end_alt_m=1",
+                                     "sim.trajectory.hover_start_s=0.5",
+                                     "sim.trajectory.hover_end_s=0",
                                      "sim.scene.type=" + scene,
                                      "sim.seed=" + std::to_string(seed)};  // texture, placement, noise, IMU
     sets.insert(sets.end(), extra.begin(), extra.end());
@@ -49,6 +48,27 @@ int landed(const std::vector<TrialOutcome>& t) {
 TEST(Trials, FlatGroundLands) {
   const auto t = trials("flat");
   EXPECT_GE(landed(t), 10) << "at least 95% of 10 trials";
+}
+
+TEST(Trials, ShortGrassLands) {
+  const auto t = trials("grass");
+  EXPECT_GE(landed(t), 10) << "at least 95% of 10 trials";
+}
+
+TEST(Trials, FallenLeavesRateIsReported) {
+  // Leaves are safe ground (truth) that downwash blows away: the paper's monocular cue stopped on
+  // them (67% success). Reported, and the descent must never stop for a reason other than a cue.
+  const auto t = trials("leaves");
+  int ok = 0;
+  for (const auto& o : t) {
+    ok += o.landed;
+    EXPECT_EQ(o.truth_safe_at_stop, 1);
+    if (!o.landed) {
+      EXPECT_TRUE(o.stop_reason.rfind("mono:", 0) == 0 || o.stop_reason.rfind("stereo:", 0) == 0) << o.stop_reason;
+    }
+  }
+  std::printf("[trial] leaves: %d of %d trials landed (%.0f%%; the paper's mono cue: 67%%)\n", ok, kSeeds,
+              100.0 * ok / kSeeds);
 }
 
 TEST(Trials, TexturelessGroundNeverLands) {

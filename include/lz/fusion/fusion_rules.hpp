@@ -19,7 +19,7 @@ namespace lz::fusion {
 /// The graph file's `fusion:` section.
 struct FusionConfig {
   std::string cues = "both";               ///< both | stereo | mono: the cues that run and decide (one alone = the paper's separate tests)
-  double mono_max_error_px = 1.0;          ///< filtered homography error above this => non-rigid surface => ABORT
+  double mono_max_error_px = 1.5;          ///< filtered homography error above this => non-rigid surface => ABORT (grass under downwash at 1 m: ~1.2)
   double mono_min_tracked_fraction = 0.5;  ///< fewer tracked grid points => too little texture => UNKNOWN
   int mono_warmup_frames = 3;              ///< valid mono frames needed before the mono cue can vouch
 };

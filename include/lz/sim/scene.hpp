@@ -168,6 +168,9 @@ class HeightField {
   /// Albedo of the top fallen leaf at ground point (x, y), or -1 where no leaf lies.
   double leavesAlbedo(double x, double y, double lod_c, const SurfaceState& st) const;
   void buildRelief(double blade_height_m);
+  /// Nearest hit of the relief layer within [t_lo, t_hi], cell by cell (no skipping).
+  bool intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_lo, double t_hi,
+                            double& t, Eigen::Vector3d& normal) const;
   /// Nearest hit of the relief layer along the ray within [t_lo, t_hi]; false if none.
   bool intersectRelief(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_lo, double t_hi,
                        double& t, Eigen::Vector3d& normal) const;
@@ -195,6 +198,8 @@ class HeightField {
   double leaf_cell_m_ = 0, leaf_half_ = 0, leaf_a_max_ = 0;
   // Relief: heights (metres above ground) on a periodic grid of relief_texel_m, bilinear in between.
   std::vector<float> relief_;
+  static constexpr int kReliefBlock = 8;  // cells per side of a block for empty-space skipping
+  std::vector<float> relief_block_max_;   // per block: highest corner height (for skipping)
   int relief_n_ = 0;                 // grid side (power of two)
   double relief_texel_m_ = 0, relief_inv_texel_ = 0, relief_max_ = 0;
   // Texture style: base grey, contrast, layer weights (tarmac is finer and darker than soil).
