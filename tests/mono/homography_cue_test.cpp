@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -271,8 +273,9 @@ TEST(HomographyCue, ErrorDoesNotDependOnTheGridStep) {
       e.push_back(s.e);
     }
     std::cout << "[ grid step] e(10, 20, 40) = " << e[0] << ", " << e[1] << ", " << e[2] << "\n";
-    EXPECT_NEAR(e[0] / e[1], 1.0, 0.3);
-    EXPECT_NEAR(e[2] / e[1], 1.0, 0.3);
+    // Issue 4: 10, 20 and 40 px give values within 25% of each other.
+    const double lo = std::min({e[0], e[1], e[2]}), hi = std::max({e[0], e[1], e[2]});
+    EXPECT_LT(hi / lo, 1.25);
   }
 }
 
