@@ -19,12 +19,13 @@ std::vector<TrialOutcome> trials(const std::string& scene, const std::vector<std
   std::vector<TrialOutcome> out;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     // The default ZED-like rig (1280x720; at half resolution grass blades alias and stereo cannot
-    // vouch for it), 10 fps, a 3 m -> 1 m descent with a short hover.
+    // vouch for it), 10 fps, a 2 m -> 1 m descent at 0.5 m/s with a short hover: the downwash
+    // region, in about 30 frames (the suite must stay short; grass renders at ~0.65 s a pair).
     std::vector<std::string> sets = {"runtime.deterministic=true",
                                      "sim.fps=10",
-                                     "sim.trajectory.start_alt_m=3",
+                                     "sim.trajectory.start_alt_m=2",
                                      "sim.trajectory.end_alt_m=1",
-                                     "sim.trajectory.hover_start_s=0.5",
+                                     "sim.trajectory.hover_start_s=0.3",
                                      "sim.trajectory.hover_end_s=0",
                                      "sim.scene.type=" + scene,
                                      "sim.seed=" + std::to_string(seed)};  // texture, placement, noise, IMU
