@@ -546,6 +546,20 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
     const double t_exit = std::min({tu, tv, t_hi});
     const double len = t_exit - t;
     const double h00 = reliefAt(i, j), h10 = reliefAt(i + 1, j), h01 = reliefAt(i, j + 1), h11 = reliefAt(i + 1, j + 1);
+    // The bilinear patch never exceeds its highest corner, and the ray's height above the ground is
+    // linear: if it stays above that corner across the cell, there is no hit here.
+    if (std::min(G0 + G1 * t, G0 + G1 * t_exit) > std::max({h00, h10, h01, h11})) {
+      if (t_exit >= t_hi) break;
+      t = t_exit;
+      if (tu <= tv) {
+        i += di;
+        tu += dtu;
+      } else {
+        j += dj;
+        tv += dtv;
+      }
+      continue;
+    }
     const double dx = h10 - h00, dy = h01 - h00, e = h00 - h10 - h01 + h11;
     const double a0 = (o.x() + t * d.x()) * inv - i, b0 = (o.y() + t * d.y()) * inv - j;
     // f(q) = G(t + q) - h(t + q) = c0 + c1 q + c2 q^2 for q in [0, len].

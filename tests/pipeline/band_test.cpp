@@ -16,7 +16,8 @@ namespace {
 using lz::pipeline::DecisionRecord;
 
 lz::pipeline::GraphConfig descent(const std::vector<std::string>& sets, bool band) {
-  std::vector<std::string> all = {"runtime.deterministic=true", "sim.fps=8",
+  // The band acts on the stereo branch only; the stereo cue alone keeps these runs short.
+  std::vector<std::string> all = {"runtime.deterministic=true", "sim.fps=8", "fusion.cues=stereo",
                                   std::string("matcher.band=") + (band ? "true" : "false")};
   all.insert(all.end(), sets.begin(), sets.end());
   return lz::test::graphFrom("{}", all);
