@@ -104,6 +104,34 @@ double uniformFromSeed(uint64_t seed, uint64_t index, double lo, double hi) {
   return lo + (hi - lo) * static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
 }
 
+/// A 2-D DDA over square cells of side `cell` along the ray o + t d (x-y only): (i, j) is the
+/// current cell, exit() where the ray leaves it, step() moves to the next cell.
+struct GridWalk {
+  int i, j, di, dj;
+  double tu, tv, dtu, dtv;
+  GridWalk(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t, double cell) {
+    const double inv = 1.0 / cell;
+    i = static_cast<int>(std::floor((o.x() + t * d.x()) * inv));
+    j = static_cast<int>(std::floor((o.y() + t * d.y()) * inv));
+    di = d.x() > 0 ? 1 : -1;
+    dj = d.y() > 0 ? 1 : -1;
+    dtu = d.x() != 0 ? cell / std::abs(d.x()) : kInf;
+    dtv = d.y() != 0 ? cell / std::abs(d.y()) : kInf;
+    tu = d.x() != 0 ? ((i + (d.x() > 0 ? 1 : 0)) * cell - o.x()) / d.x() : kInf;
+    tv = d.y() != 0 ? ((j + (d.y() > 0 ? 1 : 0)) * cell - o.y()) / d.y() : kInf;
+  }
+  double exit() const { return std::min(tu, tv); }
+  void step() {
+    if (tu <= tv) {
+      i += di;
+      tu += dtu;
+    } else {
+      j += dj;
+      tv += dtv;
+    }
+  }
+};
+
 }  // namespace
 
 const std::vector<std::string>& sceneTypes() {
@@ -499,31 +527,21 @@ bool HeightField::intersectRelief(const Eigen::Vector3d& o, const Eigen::Vector3
   // Coarse DDA over blocks of kReliefBlock cells: a block whose highest corner lies below the ray
   // all the way across (the ray's height above the ground is linear in t, so its minimum over the
   // block is at an end) cannot be hit and is skipped; the others are searched cell by cell.
-  const double bs = relief_texel_m_ * kReliefBlock, inv = 1.0 / bs;
+  const double bs = relief_texel_m_ * kReliefBlock;
   const int nb = relief_n_ / kReliefBlock;
   const unsigned bmask = static_cast<unsigned>(nb - 1);
   const double G0 = o.z() - cfg_.ground_z_m - ground_slope_ * o.x(), G1 = d.z() - ground_slope_ * d.x();
   double t = t_lo;
-  int i = static_cast<int>(std::floor((o.x() + t * d.x()) * inv)), j = static_cast<int>(std::floor((o.y() + t * d.y()) * inv));
-  const int di = d.x() > 0 ? 1 : -1, dj = d.y() > 0 ? 1 : -1;
-  const double dtu = d.x() != 0 ? bs / std::abs(d.x()) : kInf, dtv = d.y() != 0 ? bs / std::abs(d.y()) : kInf;
-  double tu = d.x() != 0 ? ((i + (d.x() > 0 ? 1 : 0)) * bs - o.x()) / d.x() : kInf;
-  double tv = d.y() != 0 ? ((j + (d.y() > 0 ? 1 : 0)) * bs - o.y()) / d.y() : kInf;
+  GridWalk w(o, d, t, bs);
   for (int guard = 0; guard < 1000000 && t <= t_hi; ++guard) {
-    const double t_exit = std::min({tu, tv, t_hi});
-    const float bmax = relief_block_max_[(static_cast<unsigned>(j) & bmask) * static_cast<unsigned>(nb) +
-                                         (static_cast<unsigned>(i) & bmask)];
+    const double t_exit = std::min(w.exit(), t_hi);
+    const float bmax = relief_block_max_[(static_cast<unsigned>(w.j) & bmask) * static_cast<unsigned>(nb) +
+                                         (static_cast<unsigned>(w.i) & bmask)];
     const double g_min = std::min(G0 + G1 * t, G0 + G1 * t_exit);
     if (g_min <= static_cast<double>(bmax) + 1e-12 && intersectReliefCells(o, d, t, t_exit, t_out, normal)) return true;
     if (t_exit >= t_hi) break;
     t = t_exit;
-    if (tu <= tv) {
-      i += di;
-      tu += dtu;
-    } else {
-      j += dj;
-      tv += dtv;
-    }
+    w.step();
   }
   return false;
 }
@@ -535,15 +553,11 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
   const double s = relief_texel_m_, inv = relief_inv_texel_;
   const double G0 = o.z() - cfg_.ground_z_m - ground_slope_ * o.x(), G1 = d.z() - ground_slope_ * d.x();
   double t = t_lo;
-  const double u_start = (o.x() + t * d.x()) * inv, v_start = (o.y() + t * d.y()) * inv;
-  int i = static_cast<int>(std::floor(u_start)), j = static_cast<int>(std::floor(v_start));
-  const int di = d.x() > 0 ? 1 : -1, dj = d.y() > 0 ? 1 : -1;
-  const double dtu = d.x() != 0 ? s / std::abs(d.x()) : kInf, dtv = d.y() != 0 ? s / std::abs(d.y()) : kInf;
-  double tu = d.x() != 0 ? ((i + (d.x() > 0 ? 1 : 0)) * s - o.x()) / d.x() : kInf;
-  double tv = d.y() != 0 ? ((j + (d.y() > 0 ? 1 : 0)) * s - o.y()) / d.y() : kInf;
+  GridWalk w(o, d, t, s);
+  const int &i = w.i, &j = w.j;
   const double a1 = d.x() * inv, b1 = d.y() * inv;
   for (int guard = 0; guard < 4000000 && t <= t_hi; ++guard) {
-    const double t_exit = std::min({tu, tv, t_hi});
+    const double t_exit = std::min(w.exit(), t_hi);
     const double len = t_exit - t;
     const double h00 = reliefAt(i, j), h10 = reliefAt(i + 1, j), h01 = reliefAt(i, j + 1), h11 = reliefAt(i + 1, j + 1);
     // The bilinear patch never exceeds its highest corner, and the ray's height above the ground is
@@ -551,13 +565,7 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
     if (std::min(G0 + G1 * t, G0 + G1 * t_exit) > std::max({h00, h10, h01, h11})) {
       if (t_exit >= t_hi) break;
       t = t_exit;
-      if (tu <= tv) {
-        i += di;
-        tu += dtu;
-      } else {
-        j += dj;
-        tv += dtv;
-      }
+      w.step();
       continue;
     }
     const double dx = h10 - h00, dy = h01 - h00, e = h00 - h10 - h01 + h11;
@@ -608,13 +616,7 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
     }
     if (t_exit >= t_hi) break;
     t = t_exit;
-    if (tu <= tv) {
-      i += di;
-      tu += dtu;
-    } else {
-      j += dj;
-      tv += dtv;
-    }
+    w.step();
   }
   return false;
 }
