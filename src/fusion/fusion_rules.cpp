@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -22,6 +23,28 @@ void validateFusionConfig(const FusionConfig& cfg) {
   if (cfg.mono_warmup_frames < 1 || cfg.mono_warmup_frames > 1000) {
     throw InputError("fusion", "fusion.mono_warmup_frames", "1..1000 frames");
   }
+  if (cfg.mono_region != "footprint" && cfg.mono_region != "image") {
+    throw InputError("fusion", "fusion.mono_region", "one of footprint|image, got '" + cfg.mono_region + "'");
+  }
+  if (!(cfg.mono_region_margin_m >= 0 && cfg.mono_region_margin_m <= 10)) {
+    throw InputError("fusion", "fusion.mono_region_margin_m", "a margin in [0, 10] m");
+  }
+  if (!(cfg.nonrigid_hold_s >= 0 && cfg.nonrigid_hold_s <= 60)) {
+    throw InputError("fusion", "fusion.nonrigid_hold_s", "a hold in [0, 60] s");
+  }
+  if (!(cfg.nonrigid_clearing_s >= 0 && cfg.nonrigid_clearing_s <= 60)) {
+    throw InputError("fusion", "fusion.nonrigid_clearing_s", "a time in [0, 60] s");
+  }
+  if (!(cfg.nonrigid_clearing_ratio > 0 && cfg.nonrigid_clearing_ratio <= 1)) {
+    throw InputError("fusion", "fusion.nonrigid_clearing_ratio", "a fraction in (0, 1]");
+  }
+}
+
+double decidingMonoError(const mono::HomographyResult& r, const FusionConfig& cfg, bool* region_used) {
+  const bool region = cfg.mono_region == "footprint" && r.region_valid && std::isfinite(r.e_region_filtered_px);
+  if (region_used != nullptr) *region_used = region;
+  if (!r.valid) return std::nan("");
+  return region ? r.e_region_filtered_px : r.e_filtered_px;
 }
 
 namespace {
@@ -45,9 +68,11 @@ Say stereoSays(const FusionInput& in) {
 
 Say monoSays(const FusionInput& in, const FusionConfig& cfg) {
   const mono::HomographyResult* m = in.mono;
-  if (m != nullptr && m->valid && std::isfinite(m->e_filtered_px) && m->e_filtered_px > cfg.mono_max_error_px) {
-    return {Say::Veto, fmt::format("mono: non-rigid surface (homography error {:.2f} px > {:.2f})", m->e_filtered_px,
-                                   cfg.mono_max_error_px)};
+  bool region = false;
+  const double e = m != nullptr ? decidingMonoError(*m, cfg, &region) : std::nan("");
+  if (std::isfinite(e) && e > cfg.mono_max_error_px) {
+    return {Say::Veto, fmt::format("mono: non-rigid surface ({}homography error {:.2f} px > {:.2f})",
+                                   region ? "footprint " : "", e, cfg.mono_max_error_px)};
   }
   if (!in.mono_error.empty()) return {Say::NoVouch, "error: " + in.mono_error};
   if (m == nullptr) return {Say::NoVouch, "mono: no result"};
@@ -68,6 +93,25 @@ FusedDecision fuse(const FusionInput& in, const FusionConfig& cfg) {
   std::vector<Say> says;
   if (cfg.cues != "mono") says.push_back(stereoSays(in));
   if (cfg.cues != "stereo") says.push_back(monoSays(in, cfg));
+  const bool nonrigid = cfg.cues != "stereo" && says.back().kind == Say::Veto;
+  const double e_mono = in.mono != nullptr ? decidingMonoError(*in.mono, cfg) : std::nan("");
+  bool hold = false;
+  if (nonrigid && cfg.cues == "both" && says.front().kind == Say::Vouch && cfg.nonrigid_hold_s > 0) {
+    // The hold: stereo vouches for firm level ground under a non-rigid surface.
+    Say& mono = says.back();
+    const double peak = std::max(in.nonrigid_peak_px, e_mono);
+    const bool clearing = in.nonrigid_held_s < cfg.nonrigid_clearing_s || e_mono <= cfg.nonrigid_clearing_ratio * peak;
+    if (in.nonrigid_held_s >= cfg.nonrigid_hold_s) {
+      mono.reason += fmt::format(", for {:.1f} s on level ground", in.nonrigid_held_s);
+    } else if (!clearing) {
+      mono.reason += fmt::format(", not clearing ({:.0f}% of its peak {:.2f} px after {:.1f} s)", 100.0 * e_mono / peak,
+                                 peak, in.nonrigid_held_s);
+    } else {
+      hold = true;
+      mono = {Say::NoVouch, fmt::format("{}, on level ground stereo sees: holding ({:.1f} of {:.1f} s)", mono.reason,
+                                        in.nonrigid_held_s, cfg.nonrigid_hold_s)};
+    }
+  }
   std::string vetoes, unvouched;
   auto append = [](std::string& list, const std::string& r) {
     if (list.find(r) == std::string::npos) list += (list.empty() ? "" : "; ") + r;  // e.g. one "error: expired"
@@ -76,10 +120,10 @@ FusedDecision fuse(const FusionInput& in, const FusionConfig& cfg) {
     if (s.kind == Say::Veto) append(vetoes, s.reason);
     if (s.kind == Say::NoVouch) append(unvouched, s.reason);
   }
-  if (!vetoes.empty()) return {Decision::Abort, vetoes};
-  if (!unvouched.empty()) return {Decision::Unknown, unvouched};
-  if (cfg.cues == "both") return {Decision::Land, "stereo+mono: ok"};
-  return {Decision::Land, cfg.cues + ": ok"};
+  if (!vetoes.empty()) return {Decision::Abort, vetoes, nonrigid, e_mono, false};
+  if (!unvouched.empty()) return {Decision::Unknown, unvouched, nonrigid, e_mono, hold};
+  if (cfg.cues == "both") return {Decision::Land, "stereo+mono: ok", nonrigid, e_mono, false};
+  return {Decision::Land, cfg.cues + ": ok", nonrigid, e_mono, false};
 }
 
 }  // namespace lz::fusion

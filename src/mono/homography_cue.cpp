@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 #include <utility>
 
@@ -27,6 +28,31 @@ double residual2(const cv::Matx33d& H, const cv::Point2f& x, const cv::Point2f& 
   const double v = (H(1, 0) * x.x + H(1, 1) * x.y + H(1, 2)) / w;
   const double dx = u - p.x, dy = v - p.y;
   return dx * dx + dy * dy;
+}
+
+/// H: cur -> prev fitted the configured way; empty Matx (all zero) when the fit fails or is degenerate.
+bool fitHomography(const std::vector<cv::Point2f>& cur, const std::vector<cv::Point2f>& prev, const HomographyCueConfig& cfg,
+                   cv::Matx33d& H, std::vector<uchar>& inlier_mask, std::string& why) {
+  cv::Mat Hm;
+  inlier_mask.clear();
+  if (cfg.fit == "ransac") {
+    Hm = cv::findHomography(cur, prev, cv::RANSAC, cfg.ransac_reproj_px, inlier_mask);
+  } else {
+    Hm = cv::findHomography(cur, prev, 0);  // least squares over all points (DLT + Levenberg-Marquardt)
+  }
+  if (Hm.empty() || Hm.rows != 3 || Hm.cols != 3 || Hm.type() != CV_64F) {
+    why = "degenerate homography (fit failed)";
+    return false;
+  }
+  H = cv::Matx33d(Hm.ptr<double>());  // findHomography scales H(2,2) to 1
+  const double det = cv::determinant(H);
+  bool finite = true;
+  for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(H.val[k]);
+  if (!finite || !(det > 1e-6) || !(det < 1e6)) {
+    why = fmt::format("degenerate homography (det {:.3g})", det);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -60,12 +86,15 @@ const HomographyCueConfig& validated(const HomographyCueConfig& cfg) {
 }  // namespace
 
 HomographyCue::HomographyCue(const HomographyCueConfig& cfg)
-    : cfg_(validated(cfg)), filter_(cfg.lowpass_cutoff_hz, secondsToNs(cfg.lowpass_max_gap_s)) {}
+    : cfg_(validated(cfg)),
+      filter_(cfg.lowpass_cutoff_hz, secondsToNs(cfg.lowpass_max_gap_s)),
+      region_filter_(cfg.lowpass_cutoff_hz, secondsToNs(cfg.lowpass_max_gap_s)) {}
 
 void HomographyCue::reset() {
   size_ = cv::Size();
   grid_.clear();
   filter_.reset();
+  region_filter_.reset();
 }
 
 void HomographyCue::buildGrid(const cv::Size& size) {
@@ -76,7 +105,7 @@ void HomographyCue::buildGrid(const cv::Size& size) {
   }
 }
 
-HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns) {
+HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns, const std::vector<cv::Point2f>* region) {
   if (grey.empty() || grey.type() != CV_8UC1) {
     throw InputError("mono", "frame",
                      grey.empty() ? std::string("a non-empty CV_8UC1 image (got an empty image)")
@@ -97,6 +126,7 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns) {
       r.reason = fmt::format("frame size changed ({}x{} -> {}x{}); restarted", size_.width, size_.height, grey.cols,
                              grey.rows);
       filter_.reset();
+      region_filter_.reset();
     } else {
       r.reason = "first frame";
     }
@@ -149,27 +179,10 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns) {
     return r;
   }
 
-  // Fit H: (P + Q) -> P. Method 0 = least squares over all points (DLT + Levenberg-Marquardt on the
-  // reprojection error); RANSAC refines on its inliers.
+  // Fit H: (P + Q) -> P. Least squares over all points as the paper, or RANSAC refined on its inliers.
   std::vector<uchar> inlier_mask;
-  cv::Mat Hm;
-  if (cfg_.fit == "ransac") {
-    Hm = cv::findHomography(r.cur_points, r.prev_points, cv::RANSAC, cfg_.ransac_reproj_px, inlier_mask);
-  } else {
-    Hm = cv::findHomography(r.cur_points, r.prev_points, 0);
-  }
-  if (Hm.empty() || Hm.rows != 3 || Hm.cols != 3 || Hm.type() != CV_64F) {
-    r.reason = "degenerate homography (fit failed)";
-    return r;
-  }
-  const cv::Matx33d H(Hm.ptr<double>());  // findHomography scales H(2,2) to 1
-  const double det = cv::determinant(H);
-  bool finite = true;
-  for (int k = 0; k < 9; ++k) finite = finite && std::isfinite(H.val[k]);
-  if (!finite || !(det > 1e-6) || !(det < 1e6)) {
-    r.reason = fmt::format("degenerate homography (det {:.3g})", det);
-    return r;
-  }
+  cv::Matx33d H;
+  if (!fitHomography(r.cur_points, r.prev_points, cfg_, H, inlier_mask, r.reason)) return r;
 
   // Residuals: overall, inliers, per cell.
   const int cols = cfg_.cell_grid_cols, rows = cfg_.cell_grid_rows;
@@ -211,7 +224,39 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns) {
   r.e_px = std::sqrt(sum2 / r.tracked_points);
   r.e_inliers_px = n_in > 0 ? std::sqrt(sum2_in / n_in) : HomographyResult::kNaN;
   r.e_filtered_px = filter_.update(r.e_px, t_ns);
+  processRegion(r, region, t_ns);
   return r;
+}
+
+void HomographyCue::processRegion(HomographyResult& r, const std::vector<cv::Point2f>* region, int64_t t_ns) {
+  if (region == nullptr || region->size() < 3) {
+    r.region_reason = "no region";
+    return;
+  }
+  std::vector<cv::Point2f> prev, cur;
+  for (size_t i = 0; i < r.prev_points.size(); ++i) {
+    if (cv::pointPolygonTest(*region, r.prev_points[i], false) >= 0) {
+      prev.push_back(r.prev_points[i]);
+      cur.push_back(r.cur_points[i]);
+    }
+  }
+  r.region_points = static_cast<int>(prev.size());
+  if (r.region_points < cfg_.min_points) {
+    r.region_reason = fmt::format("too few points in the region ({} < {})", r.region_points, cfg_.min_points);
+    return;
+  }
+  cv::Matx33d H;
+  std::vector<uchar> mask;
+  if (!fitHomography(cur, prev, cfg_, H, mask, r.region_reason)) return;
+  double sum2 = 0.0;
+  for (size_t i = 0; i < prev.size(); ++i) sum2 += residual2(H, cur[i], prev[i]);
+  if (!std::isfinite(sum2)) {
+    r.region_reason = "degenerate homography (a point maps to infinity)";
+    return;
+  }
+  r.region_valid = true;
+  r.e_region_px = std::sqrt(sum2 / static_cast<double>(prev.size()));
+  r.e_region_filtered_px = region_filter_.update(r.e_region_px, t_ns);
 }
 
 }  // namespace lz::mono

@@ -24,13 +24,19 @@ std::string toJsonLine(const DecisionRecord& r) {
   j["t_ns"] = r.t_ns;
   j["decision"] = toString(r.decision);
   j["reason"] = r.reason;
+  if (r.hold) j["hold"] = true;
   j["latency_ms"] = round3(r.latency_ms);
   j["slope_deg"] = num(round3(r.slope_deg));
   j["roughness_m"] = num(std::isfinite(r.roughness_m) ? std::round(r.roughness_m * 1e5) / 1e5 : r.roughness_m);
   j["coverage"] = num(round3(r.coverage));
   j["height_m"] = num(round3(r.height_m));
   if (std::isfinite(r.homography_error_px)) j["homography_error_px"] = round3(r.homography_error_px);
+  if (std::isfinite(r.homography_error_footprint_px)) {
+    j["homography_error_footprint_px"] = round3(r.homography_error_footprint_px);
+  }
   if (std::isfinite(r.tracked_fraction)) j["tracked_fraction"] = round3(r.tracked_fraction);
+  if (r.stereo_alone.set) j["stereo_alone"] = {{"decision", toString(r.stereo_alone.decision)}, {"reason", r.stereo_alone.reason}};
+  if (r.mono_alone.set) j["mono_alone"] = {{"decision", toString(r.mono_alone.decision)}, {"reason", r.mono_alone.reason}};
   if (std::isfinite(r.truth.altitude_m)) j["gt_altitude_m"] = round3(r.truth.altitude_m);
   if (r.truth.footprint_safe >= 0) j["gt_safe"] = r.truth.footprint_safe == 1;
   if (r.truth.nonrigid >= 0) j["gt_nonrigid"] = r.truth.nonrigid == 1;
@@ -80,12 +86,16 @@ bool DecisionSink::complete(const DecisionMsg& msg) {
   r.t_ns = msg.hdr.t_ns;
   r.decision = msg.decision;
   r.reason = msg.reason;
+  r.hold = msg.hold;
   r.slope_deg = msg.slope_deg;
   r.roughness_m = msg.roughness_m;
   r.coverage = msg.coverage;
   r.height_m = msg.height_m;
   r.homography_error_px = msg.homography_error_px;
+  r.homography_error_footprint_px = msg.homography_error_footprint_px;
   r.tracked_fraction = msg.tracked_fraction;
+  r.stereo_alone = msg.stereo_alone;
+  r.mono_alone = msg.mono_alone;
   r.truth = msg.hdr.truth;
   flushLocked();
   return true;

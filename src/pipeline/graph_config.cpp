@@ -100,6 +100,11 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("mono_max_error_px", f.mono_max_error_px, 0.001, 1000, "filtered homography error above => ABORT (non-rigid)");
     c.field("mono_min_tracked_fraction", f.mono_min_tracked_fraction, 0, 1, "fewer tracked points => UNKNOWN (texture)");
     c.field("mono_warmup_frames", f.mono_warmup_frames, 1, 1000, "valid mono frames before it can vouch");
+    c.choice("mono_region", f.mono_region, {"footprint", "image"}, "homography error that decides: over the footprint or the whole image");
+    c.field("mono_region_margin_m", f.mono_region_margin_m, 0, 10, "footprint region: margin around the footprint (m)");
+    c.field("nonrigid_hold_s", f.nonrigid_hold_s, 0, 60, "non-rigid surface on ground stereo vouches for: UNKNOWN (hold) at most this long, then ABORT (0 = no hold)");
+    c.field("nonrigid_clearing_s", f.nonrigid_clearing_s, 0, 60, "hold: from this far in, the error must be falling (clearing) or ABORT");
+    c.field("nonrigid_clearing_ratio", f.nonrigid_clearing_ratio, 0.01, 1, "hold: clearing = error at most this fraction of its peak in the hold");
   });
   b.section("runtime", [&](ConfigBinder& c) {
     auto& r = g.runtime;

@@ -13,6 +13,7 @@
 #include "lz/core/geometry.hpp"
 #include "lz/core/time.hpp"
 #include "lz/fusion/fusion_rules.hpp"
+#include "lz/terrain/footprint_region.hpp"
 #include "lz/terrain/overlay.hpp"
 
 namespace lz::pipeline {
@@ -190,7 +191,20 @@ void StereoGraph::build() {
         MonoMsg m;
         m.hdr = in.hdr;
         runStage(mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
-          auto r = std::make_shared<mono::HomographyResult>(mono_cue_->process(*in.left_rect, in.hdr.t_sensor_ns));
+          // The footprint region: the last grid run's camera height and this frame's attitude (the
+          // stereo branch runs beside this node, so its height for this frame is not known yet).
+          std::vector<cv::Point2f> region;
+          if (cfg_.fusion.mono_region == "footprint") {
+            const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
+            const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
+            const double h = band_hint_m_.load(std::memory_order_acquire);
+            if (q && std::isfinite(h)) {
+              region = terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
+                                                0.5 * cfg_.footprint.size_m + cfg_.fusion.mono_region_margin_m);
+            }
+          }
+          auto r = std::make_shared<mono::HomographyResult>(
+              mono_cue_->process(*in.left_rect, in.hdr.t_sensor_ns, region.empty() ? nullptr : &region));
           mono_valid_run_ = r->valid ? mono_valid_run_ + 1 : 0;
           out.valid_run = mono_valid_run_;
           out.result = std::move(r);
@@ -215,10 +229,40 @@ void StereoGraph::build() {
         fin.mono = mo.result.get();
         fin.mono_valid_frames = mo.valid_run;
         fin.mono_error = mo.hdr.error;
+        const int64_t t_frame = m.hdr.t_sensor_ns;
+        {
+          std::lock_guard<std::mutex> lock(hold_mu_);
+          fin.nonrigid_held_s = nonrigid_since_ns_ >= 0 && t_frame >= nonrigid_since_ns_
+                                    ? static_cast<double>(t_frame - nonrigid_since_ns_) * 1e-9
+                                    : 0.0;
+          fin.nonrigid_peak_px = nonrigid_since_ns_ >= 0 ? nonrigid_peak_px_ : 0.0;
+        }
         try {
           const fusion::FusedDecision d = fusion::fuse(fin, cfg_.fusion);
           m.decision = d.decision;
           m.reason = d.reason;
+          m.hold = d.hold;
+          if (cfg_.fusion.cues == "both") {
+            fusion::FusionConfig alone = cfg_.fusion;
+            alone.cues = "stereo";
+            const fusion::FusedDecision s = fusion::fuse(fin, alone);
+            m.stereo_alone = {true, s.decision, s.reason};
+            alone.cues = "mono";
+            alone.mono_region = "image";
+            const fusion::FusedDecision o = fusion::fuse(fin, alone);
+            m.mono_alone = {true, o.decision, o.reason};
+          }
+          std::lock_guard<std::mutex> lock(hold_mu_);
+          if (t_frame >= hold_last_t_ns_) {  // frames may reach decide out of order; the newest rules
+            hold_last_t_ns_ = t_frame;
+            if (!d.mono_nonrigid) {
+              nonrigid_since_ns_ = -1;
+              nonrigid_peak_px_ = 0.0;
+            } else {
+              if (nonrigid_since_ns_ < 0) nonrigid_since_ns_ = t_frame;
+              if (std::isfinite(d.mono_error_px)) nonrigid_peak_px_ = std::max(nonrigid_peak_px_, d.mono_error_px);
+            }
+          }
         } catch (...) {
           m.decision = Decision::Unknown;  // fail safe
           m.reason = "error: decide";
@@ -232,6 +276,7 @@ void StereoGraph::build() {
         m.height_m = st.height_m;
         if (mo.result) {
           m.homography_error_px = mo.result->e_filtered_px;
+          if (mo.result->region_valid) m.homography_error_footprint_px = mo.result->e_region_filtered_px;
           m.tracked_fraction = mo.result->tracked_fraction;
         }
         mon_.leave(Stage::Decide, nsToMs(steadyNowNs() - t0));

@@ -89,12 +89,22 @@ TEST(FusionRules, BothCuesVouchingLands) {
   EXPECT_EQ(d.reason, "stereo+mono: ok");
 }
 
+FusionConfig noHold() {
+  FusionConfig cfg;
+  cfg.nonrigid_hold_s = 0;
+  return cfg;
+}
+
 TEST(FusionRules, NonRigidMotionVetoesLand) {
   const auto water = mono(2.5);
-  const auto d = fuse(input(&kSafe, &water));
+  const auto d = fuse(input(&kSafe, &water), noHold());
   EXPECT_EQ(d.decision, Decision::Abort);
+  EXPECT_TRUE(d.mono_nonrigid);
+  EXPECT_FALSE(d.hold);
   EXPECT_EQ(d.reason.rfind("mono: non-rigid surface", 0), 0u) << d.reason;
   EXPECT_NE(d.reason.find("2.50 px > 1.50"), std::string::npos) << d.reason;
+  // Stereo cannot vouch for the ground (water it cannot measure): no hold, whatever the config.
+  EXPECT_EQ(fuse(input(&kUnknown, &water)).decision, Decision::Abort);
   // The veto holds even when the stereo branch failed on the frame.
   FusionInput in = input(nullptr, &water);
   in.stereo_error = "match: boom";
@@ -103,6 +113,78 @@ TEST(FusionRules, NonRigidMotionVetoesLand) {
   FusionConfig lax;
   lax.mono_max_error_px = 3.0;
   EXPECT_EQ(fuse(input(&kSafe, &water), lax).decision, Decision::Land);
+}
+
+TEST(FusionRules, LooseMaterialOnGroundStereoVouchesForIsHeldWhileItClears) {
+  // Leaves blown away over firm ground: UNKNOWN (hold), never LAND while the mono cue sees motion.
+  const FusionConfig cfg;  // hold 3 s, clearing after 1 s to 85% of the peak
+  const auto leaves = mono(6.0);
+  FusionInput in = input(&kSafe, &leaves);
+  in.nonrigid_held_s = 0.0;
+  auto d = fuse(in, cfg);
+  EXPECT_EQ(d.decision, Decision::Unknown);
+  EXPECT_TRUE(d.hold);
+  EXPECT_TRUE(d.mono_nonrigid);
+  EXPECT_DOUBLE_EQ(d.mono_error_px, 6.0);
+  EXPECT_EQ(d.reason.rfind("mono: non-rigid surface", 0), 0u) << d.reason;
+  EXPECT_NE(d.reason.find("holding (0.0 of 3.0 s)"), std::string::npos) << d.reason;
+  // 1.2 s in, the error has fallen from its 8 px peak to 6 px (75% <= 85%): clearing, still held.
+  in.nonrigid_held_s = 1.2;
+  in.nonrigid_peak_px = 8.0;
+  d = fuse(in, cfg);
+  EXPECT_TRUE(d.hold) << d.reason;
+  // Not falling (7.5 of 8 px = 94%): a surface that keeps moving (water stereo sees as a plane).
+  const auto water = mono(7.5);
+  in.mono = &water;
+  d = fuse(in, cfg);
+  EXPECT_EQ(d.decision, Decision::Abort);
+  EXPECT_FALSE(d.hold);
+  EXPECT_NE(d.reason.find("not clearing (94% of its peak 8.00 px after 1.2 s)"), std::string::npos) << d.reason;
+  // Before clearing_s the trend is not judged yet.
+  in.nonrigid_held_s = 0.9;
+  EXPECT_TRUE(fuse(in, cfg).hold);
+  // The hold is bounded: clearing or not, ABORT at nonrigid_hold_s.
+  in.mono = &leaves;
+  in.nonrigid_held_s = 3.0;
+  d = fuse(in, cfg);
+  EXPECT_EQ(d.decision, Decision::Abort);
+  EXPECT_NE(d.reason.find("for 3.0 s on level ground"), std::string::npos) << d.reason;
+  // Once the motion is gone, the mono cue vouches again and the frame lands.
+  const auto cleared = mono(0.2);
+  in.mono = &cleared;
+  in.nonrigid_held_s = 1.5;
+  d = fuse(in, cfg);
+  EXPECT_EQ(d.decision, Decision::Land);
+  EXPECT_FALSE(d.mono_nonrigid);
+  // No hold with one cue alone (the paper's separate tests), or when stereo sees danger.
+  in.mono = &leaves;
+  in.nonrigid_held_s = 0.0;
+  EXPECT_EQ(fuse(in, cues("mono")).decision, Decision::Abort);
+  EXPECT_EQ(fuse(input(&kUnsafe, &leaves), cfg).decision, Decision::Abort);
+}
+
+TEST(FusionRules, TheFootprintRegionErrorDecidesWhenKnown) {
+  // Leaves still blowing at the edge of the view, the footprint clear: the region decides.
+  auto m = mono(4.0);
+  m.region_valid = true;
+  m.e_region_px = m.e_region_filtered_px = 0.3;
+  EXPECT_DOUBLE_EQ(lz::fusion::decidingMonoError(m, FusionConfig{}), 0.3);
+  EXPECT_EQ(fuse(input(&kSafe, &m)).decision, Decision::Land);
+  // The paper's whole-image error on request.
+  FusionConfig image = noHold();
+  image.mono_region = "image";
+  EXPECT_DOUBLE_EQ(lz::fusion::decidingMonoError(m, image), 4.0);
+  EXPECT_EQ(fuse(input(&kSafe, &m), image).decision, Decision::Abort);
+  // A non-rigid footprint inside a rigid view vetoes, and the reason says it was the footprint.
+  auto w = mono(0.5);
+  w.region_valid = true;
+  w.e_region_px = w.e_region_filtered_px = 3.0;
+  const auto d = fuse(input(&kSafe, &w), noHold());
+  EXPECT_EQ(d.decision, Decision::Abort);
+  EXPECT_NE(d.reason.find("footprint homography error 3.00 px"), std::string::npos) << d.reason;
+  // No region (height not known yet): the whole image's error.
+  w.region_valid = false;
+  EXPECT_DOUBLE_EQ(lz::fusion::decidingMonoError(w, FusionConfig{}), 0.5);
 }
 
 TEST(FusionRules, StereoGeometryVetoesLandAndBothVetoesAreNamed) {
@@ -151,7 +233,7 @@ TEST(FusionRules, MonoNeedsAFewValidFramesBeforeItVouches) {
   EXPECT_EQ(fuse(input(&kSafe, &ground, 3)).decision, Decision::Land);
   // A non-rigid surface aborts even during warm-up.
   const auto water = mono(3.0);
-  EXPECT_EQ(fuse(input(&kSafe, &water, 1)).decision, Decision::Abort);
+  EXPECT_EQ(fuse(input(&kSafe, &water, 1), noHold()).decision, Decision::Abort);
 }
 
 TEST(FusionRules, MonoAloneReproducesThePapersSeparateTest) {
@@ -191,6 +273,15 @@ TEST(FusionRules, ConfigErrorsNameTheKey) {
   c = {};
   c.mono_warmup_frames = 0;
   EXPECT_EQ(key(c), "fusion.mono_warmup_frames");
+  c = {};
+  c.mono_region = "roi";
+  EXPECT_EQ(key(c), "fusion.mono_region");
+  c = {};
+  c.nonrigid_hold_s = -1;
+  EXPECT_EQ(key(c), "fusion.nonrigid_hold_s");
+  c = {};
+  c.nonrigid_clearing_ratio = 0;
+  EXPECT_EQ(key(c), "fusion.nonrigid_clearing_ratio");
 }
 
 }  // namespace

@@ -247,6 +247,45 @@ TEST(HomographyCue, PerCellErrorLocalisesTheNonRigidPart) {
   }
 }
 
+TEST(HomographyCue, RegionFitSeesOnlyTheRegion) {
+  // Ripples in the right half only. A region in the rigid left half has its own fit and a small
+  // error although the whole image's is large; a region in the rippled half has a large one.
+  const Ripples rip(3.0);
+  std::vector<cv::Mat> f;
+  for (int k = 0; k < 4; ++k) f.push_back(renderFrame(k, &rip, 320.0));
+  const std::vector<cv::Point2f> left = {{20, 20}, {300, 20}, {300, 460}, {20, 460}};
+  const std::vector<cv::Point2f> right = {{340, 20}, {620, 20}, {620, 460}, {340, 460}};
+  HomographyCue a, b;
+  HomographyResult ra, rb;
+  for (size_t k = 0; k < f.size(); ++k) {
+    ra = a.process(f[k], static_cast<int64_t>(k) * kFrameNs, &left);
+    rb = b.process(f[k], static_cast<int64_t>(k) * kFrameNs, &right);
+    if (k == 0) {
+      EXPECT_FALSE(ra.region_valid);
+      EXPECT_FALSE(std::isfinite(ra.e_region_filtered_px));
+    }
+  }
+  ASSERT_TRUE(ra.valid && ra.region_valid) << ra.reason << " / " << ra.region_reason;
+  ASSERT_TRUE(rb.region_valid) << rb.region_reason;
+  EXPECT_GT(ra.e_px, 1.0) << "the whole image includes the ripples";
+  EXPECT_LT(ra.e_region_px, 0.3) << "the rigid half alone fits one homography";
+  EXPECT_GT(rb.e_region_px, 1.0);
+  EXPECT_GT(ra.region_points, 50);
+  EXPECT_LT(ra.region_points, ra.tracked_points);
+  EXPECT_TRUE(std::isfinite(ra.e_region_filtered_px));
+  // Without a region, or with one too small to hold min_points, the region fields say why.
+  HomographyCue c;
+  c.process(f[0], 0);
+  const HomographyResult none = c.process(f[1], kFrameNs);
+  EXPECT_FALSE(none.region_valid);
+  EXPECT_EQ(none.region_reason, "no region");
+  const std::vector<cv::Point2f> tiny = {{100, 100}, {125, 100}, {125, 125}, {100, 125}};
+  const HomographyResult small = c.process(f[2], 2 * kFrameNs, &tiny);
+  EXPECT_TRUE(small.valid);
+  EXPECT_FALSE(small.region_valid);
+  EXPECT_NE(small.region_reason.find("too few points in the region"), std::string::npos) << small.region_reason;
+}
+
 TEST(HomographyCue, TexturelessInputIsNotTracked) {
   const cv::Mat flat(kFrameSize, CV_8UC1, cv::Scalar(128));
   HomographyCue cue;

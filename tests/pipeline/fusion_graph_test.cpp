@@ -62,6 +62,10 @@ TEST(FusionGraph, BothCuesJoinBySeqAndLandOnFlatGround) {
     EXPECT_EQ(d.reason, "stereo+mono: ok");
     EXPECT_LT(d.homography_error_px, 0.3) << "rigid flat ground fits one homography";
     EXPECT_GT(d.tracked_fraction, 0.9);
+    // From the second frame on the homography node knows the footprint (the previous frame's height).
+    EXPECT_TRUE(std::isfinite(d.homography_error_footprint_px)) << lz::pipeline::toJsonLine(d);
+    EXPECT_LT(d.homography_error_footprint_px, 0.3);
+    EXPECT_FALSE(d.hold);
   }
 }
 
@@ -86,7 +90,7 @@ TEST(FusionGraph, EitherCueAloneReproducesThePapersSeparateTests) {
 TEST(FusionGraph, TheRulesComeFromTheGraphFile) {
   // A homography-error limit below what rigid ground gives: the mono cue now vetoes every frame it
   // measures, and names itself; stereo alone would land.
-  const Outcome o = descend({"fusion.cues=both", "fusion.mono_max_error_px=0.001"});
+  const Outcome o = descend({"fusion.cues=both", "fusion.mono_max_error_px=0.001", "fusion.nonrigid_hold_s=0"});
   size_t vetoes = 0;
   for (size_t i = 1; i < o.run.decisions.size(); ++i) {
     const auto& d = o.run.decisions[i];
@@ -94,6 +98,26 @@ TEST(FusionGraph, TheRulesComeFromTheGraphFile) {
     vetoes += d.decision == Decision::Abort && d.reason.rfind("mono: non-rigid surface", 0) == 0;
   }
   EXPECT_EQ(vetoes, o.run.decisions.size() - 1);
+  // With the hold (the default): the ground is level and rigid to stereo, so the "non-rigid" frames
+  // are held (UNKNOWN, hold set), and since the error never falls the hold ends in ABORT after
+  // nonrigid_clearing_s (0.5 s here: 4 frames at 8 fps), naming why.
+  const Outcome h = descend({"fusion.mono_max_error_px=0.001", "fusion.nonrigid_clearing_s=0.5"});
+  size_t held = 0, first_abort = 0;
+  for (size_t i = 1; i < h.run.decisions.size(); ++i) {
+    const auto& d = h.run.decisions[i];
+    EXPECT_NE(d.decision, Decision::Land) << lz::pipeline::toJsonLine(d);
+    if (d.hold) {
+      ++held;
+      EXPECT_EQ(d.decision, Decision::Unknown);
+      EXPECT_NE(d.reason.find("holding"), std::string::npos) << d.reason;
+    } else if (d.decision == Decision::Abort && first_abort == 0) {
+      first_abort = i;
+      EXPECT_NE(d.reason.find("not clearing"), std::string::npos) << d.reason;
+    }
+  }
+  EXPECT_GE(held, 3u);
+  EXPECT_GE(first_abort, 4u);
+  EXPECT_LE(first_abort, 8u) << "the hold is bounded by the clearing test";
   // A longer warm-up keeps the mono cue from vouching for longer.
   const Outcome w = descend({"fusion.mono_warmup_frames=10"});
   EXPECT_EQ(w.run.decisions[9].decision, Decision::Unknown);

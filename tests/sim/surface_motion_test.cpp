@@ -284,6 +284,8 @@ TEST(SurfaceMotion, LeavesBlowAwayFromTheRotorCentre) {
   for (const double h : {6.0, 3.0, 2.0, 1.5}) {
     const Pose p = down(0, 0, h);
     SurfaceState a = stateAt(4.0, h), b = a;
+    // At most 1 s of downwash so far: the disc under the rotor is clearing, leaves are still in view.
+    a.downwash_exposure_s = b.downwash_exposure_s = std::min(a.downwash_exposure_s, 1.0);
     b.time_s += 0.05;
     b.downwash_exposure_s += 0.05 * downwashStrength(h, 3.0);
     cv::Mat l0, r0, l1, r1;
@@ -347,7 +349,9 @@ TEST(SurfaceMotion, SameSeedAndInstantGiveBitIdenticalImages) {
     c.rig.height = 180;
     c.rig.focal_px = 175;
     const Simulator a(c), b(c);
-    const size_t i = a.frameCount() - 20;  // low: downwash active
+    // The first frame with 0.6 s of downwash exposure: active, and the leaves not all blown away yet.
+    size_t i = 0;
+    while (i + 1 < a.frameCount() && a.surfaceState(i).downwash_exposure_s <= 0.6) ++i;
     const SimFrame fa = a.renderFrame(i), fb = b.renderFrame(i);
     EXPECT_EQ(cv::norm(fa.left, fb.left, cv::NORM_INF), 0.0) << t;
     EXPECT_EQ(cv::norm(fa.right, fb.right, cv::NORM_INF), 0.0) << t;

@@ -70,6 +70,16 @@ struct HomographyResult {
   cv::Mat cell_error_px;
   /// The tracked points: P in the previous frame and P + Q in the current frame (same order).
   std::vector<cv::Point2f> prev_points, cur_points;
+
+  /// Region of interest (the landing footprint projected into the image, when the caller knows it):
+  /// H fitted again, the same way, to the tracked points whose P lies inside the region, and their
+  /// RMS residual. Motion outside the region (leaves blowing away at the edge of the view) then does
+  /// not count, and a non-rigid region is not averaged away by rigid ground around it.
+  bool region_valid = false;             ///< false: no region given, too few points in it, or the fit failed
+  std::string region_reason;             ///< why !region_valid ("no region", "too few points in the region (3 < 8)")
+  int region_points = 0;                 ///< tracked points inside the region
+  double e_region_px = kNaN;             ///< RMS residual of the region's own fit (px); NaN when !region_valid
+  double e_region_filtered_px = kNaN;    ///< low-passed e_region_px (its own filter); NaN when !region_valid
 };
 
 /// Keeps the previous frame (its image pyramid) between calls. Each frame is pyramided once and the
@@ -88,7 +98,11 @@ class HomographyCue {
   /// A frame whose size differs from the previous frame restarts the cue: the result is invalid
   /// ("frame size changed ...") and this frame becomes the first of a new sequence (the filter is
   /// reset too). A non-increasing timestamp restarts only the low-pass filter.
-  HomographyResult process(const cv::Mat& grey, int64_t t_ns);
+  ///
+  /// region: optional convex polygon (>= 3 vertices, previous-frame pixels) for the region fields of
+  /// the result; null or fewer than 3 vertices = no region. The region has a low-pass filter of its
+  /// own, fed only on frames with a valid region result.
+  HomographyResult process(const cv::Mat& grey, int64_t t_ns, const std::vector<cv::Point2f>* region = nullptr);
 
   /// Drops the previous frame and the filter state; the next process() is a first frame.
   void reset();
@@ -99,9 +113,11 @@ class HomographyCue {
 
  private:
   void buildGrid(const cv::Size& size);
+  void processRegion(HomographyResult& r, const std::vector<cv::Point2f>* region, int64_t t_ns);
 
   HomographyCueConfig cfg_;
   LowPassFilter filter_;
+  LowPassFilter region_filter_;
   cv::Size size_;                  // size of the previous frame; empty = no previous frame
   std::vector<cv::Point2f> grid_;  // P for size_
   std::vector<cv::Mat> prev_pyr_, cur_pyr_;

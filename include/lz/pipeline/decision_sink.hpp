@@ -26,13 +26,16 @@ struct DecisionRecord {
   int64_t emit_ns = 0;         ///< steady_clock when written
   Decision decision = Decision::Abort;
   std::string reason;
+  bool hold = false;           ///< UNKNOWN from the fusion's non-rigid hold (wait; bounded by the pipeline)
   double latency_ms = 0;       ///< emit - capture
   double slope_deg = std::nan("");
   double roughness_m = std::nan("");
   double coverage = std::nan("");
   double height_m = std::nan("");
   double homography_error_px = std::nan("");
+  double homography_error_footprint_px = std::nan("");
   double tracked_fraction = std::nan("");
+  CueAlone stereo_alone, mono_alone;  ///< both cues on: each cue's own decision (set = false otherwise)
   FrameTruth truth;
 };
 

@@ -64,17 +64,29 @@ struct MonoMsg {
   int valid_run = 0;                                     ///< valid results in a row, this one included
 };
 
+/// What one cue alone would have decided on the frame (the paper's separate tests), alongside the
+/// fused decision when both cues run: the same rules with fusion.cues = stereo or mono (mono alone
+/// uses the whole image's error, as a mono-only graph does: it has no footprint height).
+struct CueAlone {
+  bool set = false;  ///< false when the graph does not run both cues
+  Decision decision = Decision::Unknown;
+  std::string reason;
+};
+
 /// decide -> sink
 struct DecisionMsg {
   FrameHeader hdr;
   Decision decision = Decision::Unknown;
   std::string reason;
+  bool hold = false;  ///< UNKNOWN from the fusion's non-rigid hold: wait (hover); the pipeline bounds the wait
   double slope_deg = std::nan("");
   double roughness_m = std::nan("");
   double coverage = std::nan("");
   double height_m = std::nan("");
   double homography_error_px = std::nan("");  ///< mono cue: low-passed e
+  double homography_error_footprint_px = std::nan("");  ///< mono cue: low-passed e over the footprint region
   double tracked_fraction = std::nan("");     ///< mono cue: share of grid points tracked
+  CueAlone stereo_alone, mono_alone;
 };
 
 }  // namespace lz::pipeline

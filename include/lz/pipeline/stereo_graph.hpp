@@ -21,6 +21,7 @@
 #include <atomic>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <tuple>
 
 #include "lz/core/stereo_calibration.hpp"
@@ -77,6 +78,12 @@ class StereoGraph {
   std::unique_ptr<terrain::TerrainGrid> grid_;
   std::unique_ptr<mono::HomographyCue> mono_cue_;  // used only by the serial homography node
   int mono_valid_run_ = 0;                          // homography node only
+  // The non-rigid hold (fusion.nonrigid_hold_s): sensor time of the first frame of the current run of
+  // non-rigid mono results (-1 = none), and the newest frame that updated it. Decide node, under hold_mu_.
+  std::mutex hold_mu_;
+  int64_t nonrigid_since_ns_ = -1;
+  double nonrigid_peak_px_ = 0.0;  // highest deciding mono error in that run
+  int64_t hold_last_t_ns_ = std::numeric_limits<int64_t>::min();
   imu::MadgwickFilter madgwick_;
   imu::AttitudeBuffer attitude_;
   std::atomic<int> imu_queued_{0};

@@ -45,7 +45,7 @@ struct SceneConfig {
   double leaf_size_m = 0.04;        ///< leaves: mean leaf length (elliptical decals 0.6..1.4x this)
   double leaf_density_m2 = 1600;    ///< leaves: leaves per square metre at rest
   double leaf_area_half_m = 6.0;    ///< leaves: half side of the leaf-covered square around the origin
-  double leaf_blow_mps = 0.15;      ///< leaves: outward speed 0.5 m from the rotor centre at full downwash (~1/r beyond)
+  double leaf_blow_mps = 0.5;       ///< leaves: outward speed 0.5 m from the rotor centre at full downwash (~1/r beyond; a small quad's downwash is metres a second at the ground)
   double tree_top_m = 2.5;          ///< trees: crown top above the ground
   double tree_crown_radius_m = 1.3; ///< trees: horizontal semi-axis of the crown under the origin
   int tree_count = 4;               ///< trees: crowns (the first under the origin, the rest around it)
