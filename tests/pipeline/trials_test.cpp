@@ -37,10 +37,10 @@ Trials trials(const std::string& scene, const std::vector<std::string>& extra = 
   Trials out;
   for (int seed = 1; seed <= kSeeds; ++seed) {
     // The default ZED-like rig (1280x720; at half resolution grass blades alias and stereo cannot
-    // vouch for it), 10 fps, a 2 m -> 1 m descent at 0.5 m/s with a short hover: the downwash
-    // region, in about 30 frames (the suite must stay short; grass renders at ~0.65 s a pair).
+    // vouch for it), 8 fps, a 2 m -> 1 m descent at 0.5 m/s with a short hover: the downwash
+    // region, in 27 frames (the suite must stay short; grass renders at ~0.7 s a pair on one core).
     std::vector<std::string> sets = {"runtime.deterministic=true",
-                                     "sim.fps=10",
+                                     "sim.fps=8",
                                      "sim.trajectory.start_alt_m=2",
                                      "sim.trajectory.end_alt_m=1",
                                      "sim.trajectory.hover_start_s=0.3",
