@@ -85,6 +85,12 @@ std::string LatencyMonitor::liveLine(double elapsed_s) const {
       stage(Stage::Match).p50_ms, q);
 }
 
+std::vector<std::string> LatencyMonitor::traceTracks() {
+  std::vector<std::string> names;
+  for (int i = 0; i < kStages; ++i) names.emplace_back(stageName(static_cast<Stage>(i)));
+  return names;
+}
+
 std::string LatencyMonitor::summary(double elapsed_s) const {
   std::string out;
   out += fmt::format("== lz summary: {:.2f} s, {} frames offered, {} admitted, {:.2f} decisions/s ==\n",

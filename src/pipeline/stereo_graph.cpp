@@ -38,6 +38,7 @@ FrameHeader headerOf(const StereoFrame& f) {
 template <class Out, class Work>
 void runStage(LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&& work) {
   const int64_t t0 = steadyNowNs();
+  const int64_t cpu0 = threadCpuNs();
   mon.enter(s);
   if (out.hdr.error.empty() && deadline_ns > 0 && t0 > out.hdr.t_ns + deadline_ns) {
     out.hdr.error = "expired";
@@ -51,7 +52,7 @@ void runStage(LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&
       mon.error(s);
     }
   }
-  mon.leave(s, nsToMs(steadyNowNs() - t0));
+  mon.leave(s, t0, steadyNowNs(), nsToMs(threadCpuNs() - cpu0), static_cast<int64_t>(out.hdr.seq));
 }
 
 }  // namespace
@@ -220,7 +221,7 @@ void StereoGraph::build() {
         const bool stereo_on = cfg_.fusion.cues != "mono";
         DecisionMsg m;
         m.hdr = stereo_on ? st.hdr : mo.hdr;
-        const int64_t t0 = steadyNowNs();
+        const int64_t t0 = steadyNowNs(), cpu0 = threadCpuNs();
         mon_.enter(Stage::Decide);
         fusion::FusionInput fin;
         fin.stereo = st.verdict.get();
@@ -279,13 +280,13 @@ void StereoGraph::build() {
           if (mo.result->region_valid) m.homography_error_footprint_px = mo.result->e_region_filtered_px;
           m.tracked_fraction = mo.result->tracked_fraction;
         }
-        mon_.leave(Stage::Decide, nsToMs(steadyNowNs() - t0));
+        mon_.leave(Stage::Decide, t0, steadyNowNs(), nsToMs(threadCpuNs() - cpu0), static_cast<int64_t>(m.hdr.seq));
         return m;
       });
 
   sink_node_ = std::make_unique<tbb::flow::function_node<DecisionMsg, continue_msg>>(
       g_, serial, [this](const DecisionMsg& in) {
-        const int64_t t0 = steadyNowNs();
+        const int64_t t0 = steadyNowNs(), cpu0 = threadCpuNs();
         mon_.enter(Stage::Sink);
         try {
           sink_.complete(in);
@@ -294,7 +295,7 @@ void StereoGraph::build() {
         }
         mon_.leaveGraph();
         admission_->release();
-        mon_.leave(Stage::Sink, nsToMs(steadyNowNs() - t0));
+        mon_.leave(Stage::Sink, t0, steadyNowNs(), nsToMs(threadCpuNs() - cpu0), static_cast<int64_t>(in.hdr.seq));
         return continue_msg();
       });
 

@@ -2,6 +2,8 @@
 // Time helpers. All lz timestamps are int64 nanoseconds.
 //  - t_ns on graph payloads: std::chrono::steady_clock at capture (host clock).
 //  - t_sensor_ns: the sensor's own clock (simulator time, EuRoC stamps); used for IMU lookup.
+#include <time.h>
+
 #include <chrono>
 #include <cstdint>
 
@@ -12,6 +14,14 @@ inline int64_t steadyNowNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
              std::chrono::steady_clock::now().time_since_epoch())
       .count();
+}
+
+/// CPU time consumed by the calling thread so far, in nanoseconds (CLOCK_THREAD_CPUTIME_ID; 0 if
+/// the clock is unavailable).
+inline int64_t threadCpuNs() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
 constexpr int64_t msToNs(double ms) { return static_cast<int64_t>(ms * 1e6); }

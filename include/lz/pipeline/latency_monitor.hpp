@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "lz/pipeline/trace_recorder.hpp"
+
 namespace lz::pipeline {
 
 /// Latency series with p50/p90/p99/max over a sliding window and totals since start.
@@ -50,6 +52,21 @@ class LatencyMonitor {
     finished_[idx(s)].fetch_add(1, std::memory_order_relaxed);
     series_[idx(s)].add(ms);
   }
+  /// One finished run of stage s, as leave() plus the calling thread's CPU time (ms; OpenCV's own
+  /// parallel loops run on other threads and are not in it) and a trace slice when tracing.
+  void leave(Stage s, int64_t start_ns, int64_t end_ns, double cpu_ms, int64_t seq) {
+    leave(s, static_cast<double>(end_ns - start_ns) * 1e-6);
+    cpu_[idx(s)].add(cpu_ms);
+    if (TraceRecorder* t = trace_.load(std::memory_order_acquire)) {
+      t->add({static_cast<int>(s), start_ns, end_ns - start_ns, seq, static_cast<int64_t>(cpu_ms * 1e6)});
+    }
+  }
+  /// Trace output (lz-profile); null = off. The recorder must outlive the run.
+  void setTrace(TraceRecorder* t) { trace_.store(t, std::memory_order_release); }
+  /// CPU time per run of stage s on the node's own thread (runs timed with the 5-argument leave()).
+  LatencySeries::Summary stageCpu(Stage s) const { return cpu_[idx(s)].summary(); }
+  /// Track names for a TraceRecorder: the stage names in Stage order.
+  static std::vector<std::string> traceTracks();
   void error(Stage s) { errors_[idx(s)].fetch_add(1, std::memory_order_relaxed); }
   void decision(double capture_to_decision_ms) { e2e_.add(capture_to_decision_ms); }
 
@@ -109,6 +126,8 @@ class LatencyMonitor {
   std::array<std::atomic<uint64_t>, kStages> errors_{};
   std::array<std::atomic<int64_t>, kStages> max_queue_{};
   std::array<LatencySeries, kStages> series_;
+  std::array<LatencySeries, kStages> cpu_;
+  std::atomic<TraceRecorder*> trace_{nullptr};
   std::array<int, kStages> pred_ = defaultPredecessors();
   static constexpr std::array<int, kStages> defaultPredecessors() {
     std::array<int, kStages> p{};

@@ -30,6 +30,8 @@ class PipelineRunner {
   /// log (may be null) gets the live stats lines. Throws lz::InputError for a bad calibration.
   RunResult run(capture::Source& source, const DecisionWriter& writer, std::ostream* log);
   const LatencyMonitor& monitor() const { return mon_; }
+  /// For setting up outputs before run() (e.g. monitor().setTrace()).
+  LatencyMonitor& monitor() { return mon_; }
 
  private:
   GraphConfig cfg_;

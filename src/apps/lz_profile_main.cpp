@@ -1,0 +1,151 @@
+// lz-profile: runs the real graph at a given input rate and reports where the time goes.
+//  1. "alone" pass: deterministic mode (one thread, one frame at a time): each stage's latency with
+//     nothing else running = its CPU cost. From it: the critical path (the longest chain of stage
+//     latencies from capture to decision) and the throughput bound (cores / CPU time per frame,
+//     summed over all stages).
+//  2. live pass: the configured arena, frames paced at --rate: per-node latency (p50/p90/p99/max),
+//     capture-to-decision latency, throughput, drops, queue depths, CPU per node; optionally a
+//     Chrome trace (one track per node, the frame seq on each slice).
+// Report on stdout; exit 0 ok, 2 bad input or config, 1 internal error.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "cli_util.hpp"
+
+#include <algorithm>
+#include <iostream>
+#include <thread>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/runner.hpp"
+#include "lz/pipeline/trace_recorder.hpp"
+
+namespace {
+
+using lz::pipeline::LatencyMonitor;
+using lz::pipeline::Stage;
+
+struct Pass {
+  double elapsed_s = 0;
+  uint64_t decisions = 0;
+};
+
+Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner) {
+  auto source = lz::pipeline::makeSource(cfg);
+  Pass p;
+  const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
+  p.elapsed_s = r.elapsed_s;
+  return p;
+}
+
+double meanMs(const LatencyMonitor& m, Stage s) { return m.stage(s).count > 0 ? m.stage(s).mean_ms : 0.0; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "lz-profile: per-node latency, throughput and the limits this machine allows, for a graph file.\n"
+      "Runs the graph twice: alone (one thread, one frame at a time: each stage's own cost) and live at\n"
+      "--rate. Prints the critical path and the throughput bound next to what the live run reached."};
+  std::string graph_file, trace_path;
+  std::vector<std::string> sets;
+  int frames = 120;
+  double rate_hz = 30.0;
+  int threads = 0;
+  app.add_option("--graph,-g", graph_file, "graph file (default: built-in simulated descent)")->check(CLI::ExistingFile);
+  app.add_option("--set", sets, "override a graph key (repeatable)");
+  app.add_option("--frames,-n", frames, "frames per pass")->check(CLI::PositiveNumber);
+  app.add_option("--rate", rate_hz, "input rate in Hz (simulator: sim.fps; replay: scales the recorded rate to it via source.rate_scale needs the recorded rate, so replays keep theirs)")
+      ->check(CLI::Range(0.1, 1000.0));
+  app.add_option("--threads,-j", threads, "arena size for the live pass (default: runtime.threads)")->check(CLI::PositiveNumber);
+  app.add_option("--trace", trace_path, "write a Chrome trace-event JSON of the live pass (Perfetto, chrome://tracing)");
+  app.footer("Exit codes: 0 ok; 2 bad input or config; 1 internal error.");
+  if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+
+  try {
+    lz::pipeline::GraphConfig cfg = graph_file.empty() ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
+                                                       : lz::pipeline::loadGraphConfig(graph_file, sets);
+    cfg.source.max_frames = frames;
+    if (cfg.source.type == "sim") cfg.sim.fps = rate_hz;
+    if (threads > 0) cfg.runtime.threads = threads;
+    cfg.outputs.print_config = false;
+    cfg.outputs.overlay_dir.clear();
+    cfg.runtime.stats_period_ms = 0;
+    lz::pipeline::finalizeGraphConfig(cfg);
+    const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
+
+    // 1. Alone.
+    lz::pipeline::GraphConfig alone_cfg = cfg;
+    alone_cfg.runtime.deterministic = true;
+    alone_cfg.source.realtime = false;
+    lz::pipeline::PipelineRunner alone(alone_cfg);
+    std::cerr << "lz-profile: alone pass (" << frames << " frames, one thread)..." << std::endl;
+    runPass(alone_cfg, alone);
+    const LatencyMonitor& a = alone.monitor();
+    const double stereo_chain =
+        stereo ? meanMs(a, Stage::Match) + meanMs(a, Stage::Cloud) + meanMs(a, Stage::Grid) : 0.0;
+    const double mono_chain = mono ? meanMs(a, Stage::Homography) : 0.0;
+    const double critical_ms =
+        meanMs(a, Stage::Rectify) + std::max(stereo_chain, mono_chain) + meanMs(a, Stage::Decide) + meanMs(a, Stage::Sink);
+    double cpu_per_frame_ms = 0;
+    for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Homography, Stage::Decide, Stage::Sink}) {
+      cpu_per_frame_ms += meanMs(a, s);
+    }
+    // IMU samples per frame cost too (200 Hz IMU over a rate_hz camera).
+    cpu_per_frame_ms += meanMs(a, Stage::Imu) * (a.stage(Stage::Imu).count / std::max<double>(1.0, a.stage(Stage::Sink).count));
+    const int cores = std::max(1, std::min<int>(cfg.runtime.threads, static_cast<int>(std::thread::hardware_concurrency())));
+    const double bound_hz = cpu_per_frame_ms > 0 ? 1000.0 * cores / cpu_per_frame_ms : 0.0;
+
+    // 2. Live.
+    lz::pipeline::PipelineRunner live(cfg);
+    lz::pipeline::TraceRecorder trace(LatencyMonitor::traceTracks());
+    if (!trace_path.empty()) live.monitor().setTrace(&trace);
+    std::cerr << "lz-profile: live pass (" << frames << " frames at " << rate_hz << " Hz, " << cfg.runtime.threads
+              << " threads)..." << std::endl;
+    const Pass p = runPass(cfg, live);
+    const LatencyMonitor& m = live.monitor();
+    const double throughput = p.elapsed_s > 0 ? static_cast<double>(p.decisions) / p.elapsed_s : 0.0;
+
+    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads, cues {}\n",
+                             graph_file.empty() ? "(built-in)" : graph_file, cfg.source.type, frames, rate_hz,
+                             cfg.runtime.threads, cfg.fusion.cues);
+    std::cout << fmt::format("{:<11} {:>9} | {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6}   (ms; cpu = node thread)\n",
+                             "node", "alone", "count", "p50", "p90", "p99", "max", "cpu/run", "max_q");
+    for (int i = 0; i < LatencyMonitor::kStages; ++i) {
+      const auto s = static_cast<Stage>(i);
+      const auto l = m.stage(s);
+      if (l.count == 0 && a.stage(s).count == 0) continue;
+      std::cout << fmt::format("{:<11} {:>9.2f} | {:>7} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>9.2f} {:>6}\n",
+                               lz::pipeline::stageName(s), meanMs(a, s), l.count, l.p50_ms, l.p90_ms, l.p99_ms,
+                               l.max_ms, m.stageCpu(s).mean_ms, m.maxQueueDepth(s));
+    }
+    const auto e = m.endToEnd();
+    std::cout << fmt::format("capture -> decision: p50 {:.2f} ms, p90 {:.2f}, p99 {:.2f}, max {:.2f} ({} decisions)\n",
+                             e.p50_ms, e.p90_ms, e.p99_ms, e.max_ms, e.count);
+    std::cout << fmt::format("throughput: {:.2f} decisions/s over {:.2f} s; frames offered {}, admitted {}, dropped {}, "
+                             "expired waiting {}; deadline aborts {}, late results {}\n",
+                             throughput, p.elapsed_s, m.frames_offered.load(), m.frames_admitted.load(),
+                             m.frames_dropped.load(), m.frames_expired_waiting.load(), m.deadline_aborts.load(),
+                             m.late_results.load());
+    std::cout << fmt::format("critical path (alone): {:.2f} ms = rectify {:.2f} + max(stereo {:.2f}, mono {:.2f}) + decide {:.2f} + sink {:.2f}\n",
+                             critical_ms, meanMs(a, Stage::Rectify), stereo_chain, mono_chain, meanMs(a, Stage::Decide),
+                             meanMs(a, Stage::Sink));
+    std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame\n", bound_hz,
+                             cores, cpu_per_frame_ms);
+    std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path\n",
+                             bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0);
+    if (!trace_path.empty()) {
+      trace.write(trace_path);
+      std::cout << fmt::format("trace: {} ({} slices{})\n", trace_path, trace.size(),
+                               trace.dropped() ? fmt::format(", {} dropped", trace.dropped()) : std::string());
+    }
+    return 0;
+  } catch (const lz::InputError& e) {
+    std::cerr << "lz-profile: error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "lz-profile: internal error: " << e.what() << std::endl;
+    return 1;
+  }
+}

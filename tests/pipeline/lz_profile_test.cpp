@@ -1,0 +1,71 @@
+// lz-profile on a short simulated descent: the report has every chain node, the two limits and the
+// ratios, and the Chrome trace has one track per node with the frame seq on each slice.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace {
+
+using lz::test::binary;
+using lz::test::runCommand;
+using lz::test::TempDir;
+
+const std::string kSmall = " --set sim.rig.width=640 --set sim.rig.height=360 --set sim.rig.focal_px=350"
+                           " --set matcher.num_disparities=48";
+
+double figure(const std::string& out, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(out, m, std::regex(pattern))) return -1;
+  return std::stod(m[1]);
+}
+
+TEST(LzProfile, ReportsLimitsAndWritesATrace) {
+  TempDir tmp("lz_profile");
+  const std::string trace = (tmp.path / "trace.json").string();
+  std::string out;
+  const int rc = runCommand(binary("lz-profile") + " --frames 16 --rate 10 --trace " + trace + kSmall, out);
+  ASSERT_EQ(rc, 0) << out;
+  for (const char* node : {"rectify", "match", "cloud", "grid", "homography", "decide", "sink"}) {
+    EXPECT_TRUE(std::regex_search(out, std::regex(std::string("\\n") + node + " +[0-9.]+ \\| +[0-9]+"))) << node << "\n" << out;
+  }
+  const double critical = figure(out, "critical path \\(alone\\): ([0-9.]+) ms");
+  const double bound = figure(out, "throughput bound: ([0-9.]+) decisions/s");
+  const double reached = figure(out, "reached: ([0-9.]+) of the throughput bound");
+  const double throughput = figure(out, "throughput: ([0-9.]+) decisions/s");
+  EXPECT_GT(critical, 0.0) << out;
+  EXPECT_GT(bound, 0.0) << out;
+  EXPECT_GT(throughput, 0.0) << out;
+  EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
+  // The critical path is at most the sum of all stages (the bound's CPU per frame, on one core).
+  const double cpu = figure(out, "/ ([0-9.]+) ms CPU per frame");
+  EXPECT_LE(critical, cpu + 0.05) << out;
+
+  std::ifstream f(trace);
+  const auto j = nlohmann::json::parse(f, nullptr, false);
+  ASSERT_FALSE(j.is_discarded());
+  std::set<std::string> tracks;
+  std::set<int> seqs_on_match;
+  for (const auto& e : j["traceEvents"]) {
+    if (e["ph"] != "X") continue;
+    tracks.insert(e["cat"].get<std::string>());
+    if (e["cat"] == "match") seqs_on_match.insert(e["args"]["seq"].get<int>());
+    EXPECT_GE(e["dur"].get<double>(), 0.0);
+  }
+  for (const char* node : {"rectify", "match", "homography", "decide", "sink"}) EXPECT_EQ(tracks.count(node), 1u) << node;
+  EXPECT_GE(seqs_on_match.size(), 2u);
+}
+
+TEST(LzProfile, BadInputExitsTwo) {
+  std::string out;
+  EXPECT_EQ(runCommand(binary("lz-profile") + " --rate 0", out), 2) << out;
+  EXPECT_EQ(runCommand(binary("lz-profile") + " --frames 2 --set matcher.nonsense=1", out), 2) << out;
+  EXPECT_NE(out.find("matcher.nonsense"), std::string::npos) << out;
+}
+
+}  // namespace
