@@ -6,6 +6,8 @@
 //  2. live pass: the configured arena, frames paced at --rate: per-node latency (p50/p90/p99/max),
 //     capture-to-decision latency, throughput, drops, queue depths, CPU per node; optionally a
 //     Chrome trace (one track per node, the frame seq on each slice).
+//  3. the sequential baseline (lz/pipeline/sequential_baseline.hpp) on the same frames, as fast as
+//     a plain loop goes: the graph's throughput is reported against it.
 // Report on stdout; exit 0 ok, 2 bad input or config, 1 internal error.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -19,6 +21,7 @@
 #include "lz/core/error.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/runner.hpp"
+#include "lz/pipeline/sequential_baseline.hpp"
 #include "lz/pipeline/trace_recorder.hpp"
 
 namespace {
@@ -107,6 +110,11 @@ int main(int argc, char** argv) {
     const LatencyMonitor& m = live.monitor();
     const double throughput = p.elapsed_s > 0 ? static_cast<double>(p.decisions) / p.elapsed_s : 0.0;
 
+    // 3. The sequential baseline: the same algorithms in one plain loop, as fast as it goes.
+    std::cerr << "lz-profile: sequential baseline (" << frames << " frames, plain loop)..." << std::endl;
+    auto baseline_source = lz::pipeline::makeSource(alone_cfg);
+    const lz::pipeline::BaselineResult base = lz::pipeline::runSequentialBaseline(cfg, *baseline_source);
+
     std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads, cues {}\n",
                              graph_file.empty() ? "(built-in)" : graph_file, cfg.source.type, frames, rate_hz,
                              cfg.runtime.threads, cfg.fusion.cues);
@@ -133,6 +141,9 @@ int main(int argc, char** argv) {
                              meanMs(a, Stage::Sink));
     std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame\n", bound_hz,
                              cores, cpu_per_frame_ms);
+    std::cout << fmt::format("sequential baseline: {:.2f} frames/s (plain loop, {} frames); graph / baseline {:.2f}\n",
+                             base.framesPerSecond(), base.frames,
+                             base.framesPerSecond() > 0 ? throughput / base.framesPerSecond() : 0.0);
     std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path\n",
                              bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0);
     if (!trace_path.empty()) {

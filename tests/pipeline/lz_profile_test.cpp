@@ -41,6 +41,9 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_GT(critical, 0.0) << out;
   EXPECT_GT(bound, 0.0) << out;
   EXPECT_GT(throughput, 0.0) << out;
+  const double base = figure(out, "sequential baseline: ([0-9.]+) frames/s");
+  EXPECT_GT(base, 0.0) << out;
+  EXPECT_NE(out.find("plain loop, 16 frames"), std::string::npos) << "the baseline decides every frame\n" << out;
   EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
   // The critical path is at most the sum of all stages (the bound's CPU per frame, on one core).
   const double cpu = figure(out, "/ ([0-9.]+) ms CPU per frame");

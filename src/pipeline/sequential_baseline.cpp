@@ -1,0 +1,68 @@
+#include "lz/pipeline/sequential_baseline.hpp"
+
+#include <optional>
+
+#include "lz/core/geometry.hpp"
+#include "lz/core/time.hpp"
+#include "lz/fusion/fusion_rules.hpp"
+#include "lz/imu/madgwick_filter.hpp"
+#include "lz/mono/homography_cue.hpp"
+#include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/matcher.hpp"
+#include "lz/stereo/rectifier.hpp"
+#include "lz/terrain/footprint.hpp"
+#include "lz/terrain/terrain_grid.hpp"
+
+namespace lz::pipeline {
+
+BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& source) {
+  const StereoCalibration& calib = source.calibration();
+  const stereo::Rectifier rectifier(calib, cfg.rectify);
+  auto matcher = stereo::makeMatcher(cfg.matcher.matcher);
+  const stereo::CloudBuilder cloud(rectifier.geometry(), cfg.grid.cloud);
+  const terrain::TerrainGrid grid(cfg.grid.grid);
+  mono::HomographyCue cue(cfg.mono);
+  imu::MadgwickFilter madgwick(cfg.imu.madgwick);
+  const Eigen::Matrix3d R_cam0_rect = rectifier.geometry().R_cam0_rect();
+  const bool stereo_on = cfg.fusion.cues != "mono", mono_on = cfg.fusion.cues != "stereo";
+
+  BaselineResult out;
+  int mono_valid = 0;
+  capture::SourceEvent ev;
+  cv::Mat l, r;
+  while (source.next(ev)) {
+    const int64_t t0 = steadyNowNs();
+    if (ev.kind == capture::SourceEvent::Kind::Imu) {
+      madgwick.update(ev.imu);
+    } else if (ev.kind == capture::SourceEvent::Kind::Frame && ev.left && ev.right) {
+      rectifier.rectify(*ev.left, *ev.right, l, r);
+      fusion::FusionInput in;
+      terrain::StereoVerdict verdict;
+      if (stereo_on) {
+        const stereo::Disparity d = matcher->compute(l, r);
+        in.attitude_ok = madgwick.initialized();
+        if (in.attitude_ok) {
+          const terrain::PointCloud pc = cloud.build(d, levelFromRect(madgwick.q_world_body(), R_cam0_rect));
+          verdict = terrain::evaluateFootprint(grid.evaluate(pc), cfg.footprint);
+          in.stereo = &verdict;
+        }
+      }
+      mono::HomographyResult h;
+      if (mono_on) {
+        h = cue.process(l, ev.t_sensor_ns);
+        mono_valid = h.valid ? mono_valid + 1 : 0;
+        in.mono = &h;
+        in.mono_valid_frames = mono_valid;
+      }
+      const fusion::FusedDecision dec = fusion::fuse(in, cfg.fusion);
+      ++out.frames;
+      out.land += dec.decision == Decision::Land;
+      out.abort += dec.decision == Decision::Abort;
+      out.unknown += dec.decision == Decision::Unknown;
+    }
+    out.busy_s += nsToS(steadyNowNs() - t0);
+  }
+  return out;
+}
+
+}  // namespace lz::pipeline
