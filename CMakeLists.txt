@@ -37,7 +37,9 @@ lz_module(imu     DEPS lz_core)
 lz_module(stereo  DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d opencv_ximgproc)
 lz_module(mono    DEPS lz_core opencv_imgproc opencv_video opencv_calib3d)
 lz_module(fusion  DEPS lz_core lz_terrain lz_mono)
-lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)  # needs libusb-1.0-0-dev for its .pc file
+lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb PkgConfig::ARAVIS opencv_videoio opencv_imgproc)
 lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_mono lz_fusion
                         TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 

@@ -28,7 +28,11 @@ foreach(dir ${test_dirs})
       if(module STREQUAL "pipeline")
         add_dependencies(${exe} lz-pipeline lz-sim lz-eval lz-calibrate)  # tests run the real binaries too
       endif()
-      if(module STREQUAL "runtime")
+      if(module STREQUAL "capture")
+        # Camera tests run lz-pipeline too, and start real fake GigE Vision cameras: run them alone.
+        add_dependencies(${exe} lz-pipeline)
+        gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS camera RUN_SERIAL TRUE TIMEOUT 90)
+      elseif(module STREQUAL "runtime")
         # Deadline, heartbeat and memory checks measure wall-clock behaviour: run them alone.
         gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} RUN_SERIAL TRUE)
       else()

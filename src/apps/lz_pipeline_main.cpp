@@ -5,12 +5,22 @@
 
 #include "cli_util.hpp"
 
+#include <atomic>
+#include <chrono>
+#include <csignal>
 #include <iostream>
 #include <mutex>
+#include <thread>
 
+#include "lz/capture/aravis_camera.hpp"
 #include "lz/core/error.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/runner.hpp"
+
+namespace {
+std::atomic<bool> g_interrupted{false};
+void onSignal(int) { g_interrupted.store(true); }
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -26,6 +36,7 @@ int main(int argc, char** argv) {
   bool deterministic = false;
   bool quiet = false;
   bool print_only = false;
+  bool list_cameras = false;
   std::vector<std::string> sets;
   app.add_option("--graph,-g", graph_file, "graph file (YAML, see graphs/); default: built-in simulated descent")
       ->check(CLI::ExistingFile);
@@ -37,8 +48,26 @@ int main(int argc, char** argv) {
   app.add_option("--set", sets, "override a graph key, e.g. --set matcher.num_disparities=64 (repeatable)");
   app.add_flag("--quiet,-q", quiet, "no effective-config print and no live stats line");
   app.add_flag("--print-config", print_only, "print the effective config and exit");
+  app.add_flag("--list-cameras", list_cameras,
+               "list the GigE Vision / USB3 Vision cameras Aravis discovers (id, model, serial, interface) and exit");
   app.footer("Exit codes: 0 ok; 2 bad input or config (the message names the file and the key); 1 internal error.");
   if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
+
+  if (list_cameras) {
+    try {
+      const auto cams = lz::capture::discoverCameras();
+      std::cout << "id\tvendor\tmodel\tserial\tinterface\taddress\n";
+      for (const auto& c : cams) {
+        std::cout << c.id << '\t' << c.vendor << '\t' << c.model << '\t' << c.serial << '\t' << c.protocol << '\t'
+                  << c.address << '\n';
+      }
+      std::cerr << "lz-pipeline: " << cams.size() << " camera(s) found" << std::endl;
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "lz-pipeline: internal error: " << e.what() << std::endl;
+      return 1;
+    }
+  }
 
   try {
     lz::pipeline::GraphConfig cfg = graph_file.empty()
@@ -63,6 +92,27 @@ int main(int argc, char** argv) {
     auto source = lz::pipeline::makeSource(cfg);
     std::cerr << "lz: source: " << source->describe() << std::endl;
     lz::pipeline::PipelineRunner runner(cfg);
+    // Ctrl-C / SIGTERM end a live run cleanly (the summary is still printed).
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::atomic<bool> run_done{false};
+    std::thread stopper([&] {
+      while (!run_done.load()) {
+        if (g_interrupted.load()) {
+          source->requestStop();
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      }
+    });
+    struct JoinStopper {
+      std::atomic<bool>& done;
+      std::thread& t;
+      ~JoinStopper() {
+        done.store(true);
+        if (t.joinable()) t.join();
+      }
+    } join_stopper{run_done, stopper};
     const auto result = runner.run(
         *source, [](const lz::pipeline::DecisionRecord& r) { std::cout << lz::pipeline::toJsonLine(r) << '\n'; },
         &std::cerr);

@@ -142,10 +142,43 @@ void DecisionSink::expireLocked(int64_t now) {
     r.seq = -1;
     r.t_ns = now;
     r.decision = Decision::Abort;
-    r.reason = "stale";
-    mon_.stale_aborts.fetch_add(1);
+    if (fault_.empty()) {
+      r.reason = "stale";
+      mon_.stale_aborts.fetch_add(1);
+    } else {
+      r.reason = fault_;
+      ++fault_aborts_;
+    }
     writeLocked(r);
   }
+}
+
+void DecisionSink::setFault(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mu_);
+  fault_ = reason.empty() ? std::string("fault") : reason;
+  DecisionRecord r;
+  r.seq = -1;
+  r.t_ns = steadyNowNs();
+  r.decision = Decision::Abort;
+  r.reason = fault_;
+  ++fault_aborts_;
+  writeLocked(r);
+  cv_.notify_all();
+}
+
+void DecisionSink::clearFault() {
+  std::lock_guard<std::mutex> lock(mu_);
+  fault_.clear();
+}
+
+bool DecisionSink::faulted() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return !fault_.empty();
+}
+
+uint64_t DecisionSink::faultAborts() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return fault_aborts_;
 }
 
 void DecisionSink::start() {

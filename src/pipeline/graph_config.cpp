@@ -18,11 +18,47 @@ constexpr double kBig = 1e9;
 
 void bindAll(ConfigBinder& b, GraphConfig& g) {
   b.section("source", [&](ConfigBinder& c) {
-    c.choice("type", g.source.type, {"sim", "euroc"}, "sim = built-in simulated descent, euroc = replay");
-    c.field("path", g.source.path, "euroc dataset root");
-    c.field("realtime", g.source.realtime, "pace at the recorded rate (false = as fast as possible)");
+    c.choice("type", g.source.type, {"sim", "euroc", "aravis", "side_by_side"},
+             "sim = built-in simulated descent, euroc = replay, aravis = two GigE/USB3 Vision cameras, side_by_side = UVC stereo camera or video file");
+    c.field("path", g.source.path, "euroc dataset root; side_by_side video file");
+    c.field("realtime", g.source.realtime, "pace at the recorded rate (false = as fast as possible; cameras are never paced)");
     c.field("rate_scale", g.source.rate_scale, 0.01, 100, "realtime speed factor");
     c.field("max_frames", g.source.max_frames, 0, 100000000, "stop after this many frames (0 = all)");
+    c.section("camera", [&](ConfigBinder& k) {
+      auto& m = g.source.camera;
+      k.field("left_id", m.left_id, "left camera: Aravis id (lz-pipeline --list-cameras), serial or IP address");
+      k.field("right_id", m.right_id, "right camera id");
+      k.field("width", m.width, 0, 65535, "region width (0 = the camera's)");
+      k.field("height", m.height, 0, 65535, "region height (0 = the camera's)");
+      k.field("offset_x", m.offset_x, 0, 65535, "region x offset");
+      k.field("offset_y", m.offset_y, 0, 65535, "region y offset");
+      k.choice("pixel_format", m.pixel_format, {"Mono8", "Mono10", "Mono12", "Mono16", "BayerRG8", "BayerGR8", "BayerGB8", "BayerBG8"},
+               "PixelFormat (Bayer*8 converted to grey; Mono10/12 unpacked and Mono16 scaled to 8 bits)");
+      k.field("mono16_bits", m.mono16_bits, 1, 16, "significant bits of Mono16 (scaled to 0..255)");
+      k.field("frame_rate", m.frame_rate, 0, 1000, "free_running: AcquisitionFrameRate; software: trigger rate (0 = leave)");
+      k.choice("trigger", m.trigger, {"free_running", "software", "hardware"}, "frame start: free running, software or hardware trigger");
+      k.field("trigger_source", m.trigger_source, "hardware trigger input (TriggerSource, e.g. Line0)");
+      k.field("exposure_us", m.exposure_us, 0, 1e7, "ExposureTime in us (0 = leave, auto stays as it is)");
+      k.field("gain", m.gain, -1, 1e6, "Gain (or GainRaw) value (-1 = leave)");
+      k.field("packet_size", m.packet_size, 0, 65535, "GigE Vision packet size in bytes (0 = the camera's; 9000 on jumbo-frame links)");
+      k.field("packet_socket", m.packet_socket, "let Aravis use its packet socket as root (receives nothing on loopback)");
+      k.field("buffers", m.buffers, 2, 256, "fixed stream buffer pool per camera");
+      k.choice("pairing", m.pairing, {"frame_id", "timestamp", "host_timestamp"},
+               "pair left/right by frame id, camera timestamp (one clock: PTP) or host arrival time");
+      k.field("pair_tolerance_ms", m.pair_tolerance_ms, 0, 1000, "max timestamp gap of a pair (frame_id: to learn the id offset)");
+      k.field("timeout_ms", m.timeout_ms, 1, 60000, "no stereo pair for this long = camera fault: ABORT camera");
+      k.field("reconnect_after_ms", m.reconnect_after_ms, 1, 600000, "a camera silent this long is reopened (at least timeout_ms)");
+      k.field("reconnect_ms", m.reconnect_ms, 1, 60000, "pause between reconnect attempts");
+      k.field("stream_nice", m.stream_nice, -20, 19, "nice level of Aravis's receive threads (needs root; 0 = leave)");
+    });
+    c.section("uvc", [&](ConfigBinder& k) {
+      auto& u = g.source.uvc;
+      k.field("device", u.device, "side_by_side camera: index (0) or device path (/dev/video0); \"\" = source.path file");
+      k.field("width", u.width, 0, 16384, "requested width of the side-by-side image, both halves (0 = default)");
+      k.field("height", u.height, 0, 16384, "requested height (0 = default)");
+      k.field("fps", u.fps, 0, 1000, "requested frame rate (0 = default)");
+      k.field("reconnect_ms", u.reconnect_ms, 1, 60000, "pause between attempts to reopen a failed device");
+    });
   });
   b.section("sim", [&](ConfigBinder& c) { bindSim(c, g.sim); });
   b.section("calibration", [&](ConfigBinder& c) {
@@ -181,6 +217,22 @@ void finalizeGraphConfig(GraphConfig& g) {
   }
   if (g.source.type == "euroc" && g.source.path.empty()) {
     throw InputError(f, "source.path", "expected the EuRoC dataset folder for source.type euroc");
+  }
+  if ((g.source.type == "aravis" || g.source.type == "side_by_side") && g.calibration.path.empty()) {
+    throw InputError(f, "calibration.path", "expected the rig's stereo calibration for source.type " + g.source.type);
+  }
+  if (g.source.type == "aravis") {
+    if (g.source.camera.left_id.empty()) throw InputError(f, "source.camera.left_id", "expected the left camera's id");
+    if (g.source.camera.right_id.empty()) throw InputError(f, "source.camera.right_id", "expected the right camera's id");
+    if (g.source.camera.trigger == "software" && g.source.camera.frame_rate <= 0 && !g.runtime.deterministic) {
+      throw InputError(f, "source.camera.frame_rate", "expected the software trigger rate (> 0)");
+    }
+  }
+  if (g.source.type == "side_by_side" && g.source.uvc.device.empty() && g.source.path.empty()) {
+    throw InputError(f, "source.path", "expected a side-by-side video file, or source.uvc.device");
+  }
+  if (g.source.type == "side_by_side" && g.source.uvc.device.empty() && !std::filesystem::is_regular_file(g.source.path)) {
+    throw InputError(f, "source.path", "expected an existing side-by-side video file, got '" + g.source.path + "'");
   }
   if (!g.calibration.path.empty() && !std::filesystem::is_regular_file(g.calibration.path)) {
     throw InputError(f, "calibration.path", "expected an existing calibration file, got '" + g.calibration.path + "'");

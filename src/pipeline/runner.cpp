@@ -9,7 +9,9 @@
 #include <condition_variable>
 #include <thread>
 
+#include "lz/capture/aravis_stereo_source.hpp"
 #include "lz/capture/euroc_source.hpp"
+#include "lz/capture/side_by_side_source.hpp"
 #include "lz/capture/sim_source.hpp"
 #include "lz/core/time.hpp"
 #include "lz/io/kalibr.hpp"
@@ -21,6 +23,16 @@ std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
   const size_t max_frames = static_cast<size_t>(std::max(0, cfg.source.max_frames));
   if (cfg.source.type == "euroc") {
     return std::make_unique<capture::EurocSource>(cfg.source.path, cfg.calibration.path, max_frames);
+  }
+  if (cfg.source.type == "aravis") {
+    return std::make_unique<capture::AravisStereoSource>(cfg.source.camera, io::readAnyStereoCalibration(cfg.calibration.path),
+                                                         cfg.file, cfg.runtime.deterministic, max_frames);
+  }
+  if (cfg.source.type == "side_by_side") {
+    capture::SideBySideSettings s = cfg.source.uvc;
+    s.path = cfg.source.path;
+    return std::make_unique<capture::SideBySideSource>(s, io::readAnyStereoCalibration(cfg.calibration.path), cfg.file,
+                                                       max_frames);
   }
   return std::make_unique<capture::SimSource>(cfg.sim, max_frames);
 }
@@ -54,19 +66,38 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   auto toFrame = [&](capture::SourceEvent& ev) {
     StereoFrame f;
     f.seq = seq++;
-    f.t_ns = steadyNowNs();
+    const int64_t now = steadyNowNs();
+    f.t_ns = ev.t_capture_ns > 0 ? std::min(ev.t_capture_ns, now) : now;
+    if (ev.t_capture_ns > 0) entry_.add(nsToMs(now - f.t_ns));
     f.t_sensor_ns = ev.t_sensor_ns;
     f.left = std::move(ev.left);
     f.right = std::move(ev.right);
     f.truth = ev.truth;
     return f;
   };
+  bool faulted = false;  // the producer thread's (or, deterministic, the calling thread's) alone
+  uint64_t faults = 0;
+  if (log) {
+    source.setLog([log](const std::string& m) { *log << "lz: " << m << std::endl; });
+  }
+  const bool live = source.live();
   // Hands one event to the graph. Never blocks on graph work.
   auto dispatch = [&](capture::SourceEvent& ev) {
     if (ev.kind == capture::SourceEvent::Kind::Imu) {
       graph->submitImu(ev.imu);
     } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
+      if (faulted) {
+        sink.clearFault();
+        faulted = false;
+        if (log) *log << "lz: source delivers again, fault cleared" << std::endl;
+      }
       graph->admission().offer(toFrame(ev));
+    } else if (ev.kind == capture::SourceEvent::Kind::Fault) {
+      // The cameras stopped delivering: ABORT "camera" now and as every heartbeat until they are back.
+      ++faults;
+      faulted = true;
+      sink.setFault(kCameraFault);
+      if (log) *log << "lz: camera fault: " << ev.error << std::endl;
     } else {
       mon_.bad_frames.fetch_add(1);
       if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
@@ -103,6 +134,11 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
           stats.cv.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(cfg_.runtime.stats_period_ms * 1000)));
           if (stats.done.load()) break;
           *log << mon_.liveLine(nsToS(steadyNowNs() - t_start)) << std::endl;
+          if (live) {
+            const auto e = entry_.summary();
+            *log << source.statsLine()
+                 << fmt::format(" | buffer->graph p50 {:.2f} ms p99 {:.2f} ms", e.p50_ms, e.p99_ms) << std::endl;
+          }
         }
       });
     }
@@ -114,7 +150,9 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         bool first = true;
         const int64_t wall0 = steadyNowNs();
         while (source.next(ev)) {
-          if (cfg_.source.realtime) {
+          if (live) {
+            // A camera paces itself; its frames are never waited for (the entry drops, latest wins).
+          } else if (cfg_.source.realtime) {
             if (first) {
               sensor0 = ev.t_sensor_ns;
               first = false;
@@ -146,6 +184,17 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   arena.execute([&] { graph.reset(); });
   result.elapsed_s = nsToS(steadyNowNs() - t_start);
   result.summary = mon_.summary(result.elapsed_s);
+  result.capture = source.statsLine();
+  result.entry = entry_.summary();
+  result.faults = faults;
+  result.fault_aborts = sink.faultAborts();
+  if (!result.capture.empty()) {
+    result.summary += result.capture + "\n";
+    result.summary += fmt::format("capture: buffer->graph entry n {} mean {:.3f} ms p50 {:.3f} p99 {:.3f} max {:.3f}; faults {}, ABORT camera {}\n",
+                                  result.entry.count, result.entry.mean_ms, result.entry.p50_ms, result.entry.p99_ms,
+                                  result.entry.max_ms, faults, result.fault_aborts);
+  }
+  source.setLog({});
   return result;
 }
 

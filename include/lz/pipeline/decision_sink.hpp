@@ -6,6 +6,8 @@
 //    when every worker is busy). A result that comes later is dropped and counted: never a late LAND.
 //  - A frame superseded before admission is removed (counted as dropped, no decision).
 //  - Heartbeat: when no decision has been written for heartbeat_ms, ABORT "stale" (seq -1).
+//  - Source fault (setFault("camera")): ABORT "camera" (seq -1) at once and as every heartbeat
+//    until the source delivers again (clearFault()).
 // Thread-safe. Writers are called under the sink's lock, in order.
 #include <condition_variable>
 #include <cstdint>
@@ -60,6 +62,14 @@ class DecisionSink {
   /// A result from the graph. False if it came too late (dropped).
   bool complete(const DecisionMsg& msg);
 
+  /// A source fault, e.g. "camera" (a camera stopped delivering): writes ABORT <reason> (seq -1)
+  /// at once, and every heartbeat carries the reason instead of "stale" until clearFault().
+  void setFault(const std::string& reason);
+  void clearFault();
+  bool faulted() const;
+  /// ABORT decisions written for a fault (the first one and its heartbeats).
+  uint64_t faultAborts() const;
+
   /// Starts/stops the watchdog thread (no-op without deadlines).
   void start();
   void stop();
@@ -85,6 +95,8 @@ class DecisionSink {
   std::deque<Entry> pending_;   // in seq order
   int64_t last_emit_ns_ = 0;
   bool running_ = false, stop_ = false;
+  std::string fault_;            // "" = none
+  uint64_t fault_aborts_ = 0;
   std::thread watchdog_;
 };
 

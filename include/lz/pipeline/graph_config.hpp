@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "lz/capture/aravis_camera.hpp"
+#include "lz/capture/side_by_side_source.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 #include "lz/imu/madgwick_filter.hpp"
 #include "lz/mono/homography_cue.hpp"
@@ -19,11 +21,15 @@
 namespace lz::pipeline {
 
 struct SourceConfig {
-  std::string type = "sim";      ///< sim (built-in simulated descent) | euroc (replay a folder)
-  std::string path;              ///< euroc: dataset root (relative paths are relative to the graph file)
+  /// sim (built-in simulated descent) | euroc (replay a folder) | aravis (two GigE/USB3 Vision
+  /// cameras) | side_by_side (a UVC stereo camera or a side-by-side video file)
+  std::string type = "sim";
+  std::string path;              ///< euroc: dataset root; side_by_side: video file (relative to the graph file)
   bool realtime = true;          ///< pace frames at their recorded rate; false = as fast as possible
   double rate_scale = 1.0;       ///< realtime playback speed factor (2 = twice as fast)
   int max_frames = 0;            ///< stop after this many frames (0 = all)
+  capture::CameraSettings camera;     ///< source.camera.*: aravis
+  capture::SideBySideSettings uvc;    ///< source.uvc.*: side_by_side
 };
 
 struct CalibrationConfig {

@@ -17,10 +17,15 @@ namespace lz::pipeline {
 
 struct RunResult {
   double elapsed_s = 0;          ///< from the first event to the last decision
-  std::string summary;           ///< the monitor's summary table
+  std::string summary;           ///< the monitor's summary table (plus the capture counters of a live source)
+  std::string capture;           ///< a live source's capture counters at the end ("" = none)
+  LatencySeries::Summary entry;  ///< live sources: buffer complete on the host -> offered to the graph
+  uint64_t faults = 0;           ///< source faults (ABORT "camera" periods)
+  uint64_t fault_aborts = 0;     ///< ABORT decisions written for source faults
 };
 
-/// Builds the configured source (sim renders its frames ahead). Throws lz::InputError.
+/// Builds the configured source (sim renders its frames ahead; aravis opens the cameras).
+/// Throws lz::InputError.
 std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg);
 
 class PipelineRunner {
@@ -32,10 +37,13 @@ class PipelineRunner {
   const LatencyMonitor& monitor() const { return mon_; }
   /// For setting up outputs before run() (e.g. monitor().setTrace()).
   LatencyMonitor& monitor() { return mon_; }
+  /// Live sources: the fault reason written while the source reports a fault ("camera").
+  static constexpr const char* kCameraFault = "camera";
 
  private:
   GraphConfig cfg_;
   LatencyMonitor mon_;
+  LatencySeries entry_;
 };
 
 }  // namespace lz::pipeline
