@@ -18,5 +18,8 @@ EvalRun addDisparityTableCommand(CLI::App& app);
 /// lz-eval flow: the monocular homography cue on a video or an image sequence, CSV per frame
 /// (lz_eval_flow.cpp).
 EvalRun addFlowCommand(CLI::App& app);
+/// lz-eval trials: the paper's landing-trial campaign (Tables 1 and 3) in simulation, Markdown + CSV +
+/// PNGs (lz_eval_trials.cpp).
+EvalRun addTrialsCommand(CLI::App& app);
 
 }  // namespace lz::apps

@@ -2,6 +2,7 @@
 //   lz-eval stereo            score stereo matchers on one pair against ground-truth disparity
 //   lz-eval disparity-table   the paper's Table 2: scenes x matchers, Markdown + CSV
 //   lz-eval flow              the monocular homography cue on a video or image sequence, CSV
+//   lz-eval trials            the paper's landing trials (Tables 1 and 3) in simulation, report + PNGs
 // Exit codes: 0 ok, 2 bad input (missing file, size mismatch, bad option), 1 internal error.
 #include <CLI/CLI.hpp>
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   runs["stereo"] = lz::apps::addStereoCommand(app);
   runs["disparity-table"] = lz::apps::addDisparityTableCommand(app);
   runs["flow"] = lz::apps::addFlowCommand(app);
+  runs["trials"] = lz::apps::addTrialsCommand(app);
   app.footer("Exit codes: 0 ok; 2 bad input (missing file, size mismatch, bad option); 1 internal error.");
   if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
 

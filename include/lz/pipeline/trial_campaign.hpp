@@ -1,0 +1,114 @@
+#pragma once
+// The paper's landing-trial campaign (Tables 1 and 3) in simulation: one closed-loop descent per
+// (row, seed) through the real graph in deterministic mode, judged three ways from the same decisions
+// (fused, stereo alone, mono alone; see trial.hpp), aggregated per row and written as a Markdown
+// report, a CSV and per-row PNGs (overlay snapshot, homography error and worst slope against altitude).
+//
+// A trial's expectation comes from the simulator's truth at the descent's last frame (where the
+// drone would touch down): LAND when the footprint there is safe and textured, a stop otherwise (the
+// pipeline cannot vouch for textureless ground, so stopping there is the right outcome). Success:
+// landed where LAND is expected, stopped where a stop is. A false LAND is a landing where a stop was
+// expected.
+//
+// Runs are independent and deterministic by seed; they run on a pool of `jobs` threads and the result
+// does not depend on it.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/trial.hpp"
+
+namespace lz::pipeline {
+
+/// One row of the campaign: a paper surface mapped onto a simulator scene.
+struct CampaignRow {
+  std::string name;                ///< unique row id (--rows)
+  std::string surface;             ///< the paper's name for it
+  int paper_table = 0;             ///< 1 (monocular trials) or 3 (stereo trials)
+  std::string scene;               ///< sim.scene.type
+  std::string description;         ///< what the simulator renders
+  std::vector<std::string> sets;   ///< extra graph overrides for this row (after the campaign's)
+  uint64_t seed_offset = 0;        ///< trial k (1..N) uses sim.seed = seed_offset + k
+};
+
+/// Every row the campaign knows, Table 1's first, in the report's order.
+const std::vector<CampaignRow>& campaignRows();
+/// The rows named (in that order); throws InputError("command line", "--rows", ...) for an unknown one.
+std::vector<CampaignRow> selectCampaignRows(const std::vector<std::string>& names);
+
+/// The three ways a descent is judged, in the report's order.
+const std::vector<TrialMode>& campaignModes();
+const char* modeName(TrialMode m);   ///< "fused", "stereo", "mono"
+const char* modeTitle(TrialMode m);  ///< "Fused (stereo + mono)", ...
+
+struct CampaignOptions {
+  std::string graph_file;              ///< "" = built-in defaults
+  std::vector<std::string> sets;       ///< user overrides, applied after the campaign's descent settings
+  std::vector<CampaignRow> rows;
+  int trials = 10;                     ///< seeds per row
+  int jobs = 1;                        ///< parallel descents
+  TrialRules rules;                    ///< mode is ignored (all three are evaluated)
+  bool snapshots = true;               ///< overlay snapshot of each row's first trial (the graph's overlay output, in a temp folder)
+};
+
+/// The descent settings the campaign applies before the user's --set (a 2 m -> 1 m descent at 10 fps
+/// in deterministic mode, as tests/pipeline/trials_test.cpp).
+const std::vector<std::string>& campaignDescentSets();
+
+/// One frame's numbers for the plots.
+struct TrialSample {
+  double altitude_m = 0;
+  double e_filtered_px = 0;   ///< low-passed homography error (NaN without one)
+  double slope_deg = 0;       ///< worst footprint cell slope (NaN without one)
+};
+
+struct TrialRun {
+  size_t row = 0;                       ///< index into CampaignOptions::rows
+  int trial = 0;                        ///< 1..N
+  uint64_t seed = 0;                    ///< sim.seed used
+  bool expect_land = false;             ///< the truth at the last frame: safe and textured
+  int truth_safe_last = -1, truth_textured_last = -1;
+  std::vector<TrialOutcome> outcomes;   ///< per campaignModes()
+  std::vector<TrialSample> samples;     ///< per frame decision, in order
+  double wall_s = 0;                    ///< this descent's wall time (not deterministic)
+  cv::Mat snapshot;                     ///< overlay at or just before the fused stop (first trial of a row; empty = none)
+  int64_t snapshot_seq = -1;
+  bool success(size_t mode) const { return outcomes.at(mode).landed == expect_land; }
+  bool falseLand(size_t mode) const { return outcomes.at(mode).landed && !expect_land; }
+};
+
+struct CampaignResult {
+  std::vector<CampaignRow> rows;
+  std::vector<TrialRun> runs;   ///< ordered by row, then trial (independent of the run order)
+  int trials = 0;
+  double wall_s = 0;
+  std::vector<std::string> effective_sets;  ///< campaign descent sets + user sets (for the report)
+  std::string graph_file;
+  double mono_max_error_px = 0, max_slope_deg = 0;  ///< the thresholds drawn on the plots
+  int unknown_hold_frames = 0;
+};
+
+/// Progress: called (serialised) after each finished descent with the count done, the total and it.
+using CampaignProgress = std::function<void(size_t done, size_t total, const TrialRun& run)>;
+
+/// Runs every (row, trial). Throws InputError for bad options (--trials < 1, --jobs < 1, no rows, a
+/// bad graph or override).
+CampaignResult runCampaign(const CampaignOptions& opts, const CampaignProgress& progress = {});
+
+/// Markdown report (one table per mode in the paper's layout, a summary, the per-row pictures).
+/// It references <row>_overlay.png and <row>_plot.png beside it.
+std::string campaignMarkdown(const CampaignResult& r, const std::string& command_line);
+/// trials.csv: row,seed,mode,outcome,success,expected,stop_altitude_m,reason
+std::string campaignCsv(const CampaignResult& r);
+/// Per-row plot: filtered homography error and worst footprint slope against altitude, every trial.
+cv::Mat campaignPlot(const CampaignResult& r, size_t row);
+
+/// Writes report.md, trials.csv, <row>_plot.png and <row>_overlay.png (when a snapshot exists) into
+/// out_dir (created). Throws InputError when it cannot write.
+void writeCampaignReport(const CampaignResult& r, const std::string& out_dir, const std::string& command_line);
+
+}  // namespace lz::pipeline

@@ -1,0 +1,138 @@
+// lz-eval trials [--graph FILE] [--set k=v ...] [--trials N] [--rows a,b,...] [--out DIR] [--jobs N]
+// The paper's landing-trial campaign (Tables 1 and 3) in simulation: one closed-loop descent per row
+// and seed through the real graph, judged fused, stereo alone and mono alone (lz/pipeline/trial_campaign.hpp).
+// Writes DIR/report.md, DIR/trials.csv and per row DIR/<row>_overlay.png and DIR/<row>_plot.png; the
+// report's summary goes to stdout. Progress on stderr: a bar on a terminal, a line per trial otherwise.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/trial_campaign.hpp"
+#include "lz_eval_commands.hpp"
+
+namespace lz::apps {
+
+namespace {
+
+struct TrialsOptions {
+  std::string graph;
+  std::vector<std::string> sets;
+  int trials = 10;
+  std::vector<std::string> rows;
+  std::string out_dir = "out/trials";
+  int jobs = 0;  // 0 = the available cores
+  int unknown_hold_frames = pipeline::TrialRules{}.unknown_hold_frames;
+  std::string command_line;
+};
+
+std::string describe(const pipeline::TrialOutcome& o) {
+  if (o.landed) return "LAND";
+  return fmt::format("{} at {:.2f} m", toString(o.stop_decision), o.stop_altitude_m);
+}
+
+int runTrials(const TrialsOptions& o) {
+  pipeline::CampaignOptions c;
+  c.graph_file = o.graph;
+  c.sets = o.sets;
+  std::vector<std::string> names = o.rows;
+  if (names.empty()) {
+    for (const auto& r : pipeline::campaignRows()) names.push_back(r.name);
+  }
+  c.rows = pipeline::selectCampaignRows(names);
+  if (o.trials < 1) throw InputError("command line", "--trials", fmt::format("at least 1 trial per row (got {})", o.trials));
+  if (o.jobs < 0) throw InputError("command line", "--jobs", fmt::format("0 (the available cores) or more (got {})", o.jobs));
+  if (o.unknown_hold_frames < 1) {
+    throw InputError("command line", "--unknown-frames", fmt::format("at least 1 (got {})", o.unknown_hold_frames));
+  }
+  if (o.out_dir.empty()) throw InputError("command line", "--out", "a folder");
+  c.trials = o.trials;
+  c.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  c.rules.unknown_hold_frames = o.unknown_hold_frames;
+
+  const bool tty = ::isatty(STDERR_FILENO) == 1;
+  const auto progress = [&](size_t done, size_t total, const pipeline::TrialRun& run) {
+    const auto& row = c.rows[run.row];
+    if (tty) {
+      const int width = 30;
+      const int filled = static_cast<int>(width * done / total);
+      std::cerr << fmt::format("\r[{}{}] {}/{} {:<12} seed {:<4}", std::string(filled, '#'),
+                               std::string(width - filled, '.'), done, total, row.name, run.seed)
+                << (done == total ? "\n" : "") << std::flush;
+    } else {
+      std::cerr << fmt::format("lz-eval trials: {}/{} {} seed {}: expect {}; fused {}, stereo {}, mono {} ({:.1f} s)\n",
+                               done, total, row.name, run.seed, run.expect_land ? "land" : "stop",
+                               describe(run.outcomes[0]), describe(run.outcomes[1]), describe(run.outcomes[2]),
+                               run.wall_s);
+    }
+  };
+  const pipeline::CampaignResult r = pipeline::runCampaign(c, progress);
+  pipeline::writeCampaignReport(r, o.out_dir, o.command_line);
+
+  const auto& modes = pipeline::campaignModes();
+  std::cout << fmt::format("{:<12} {:>6}", "row", "trials");
+  for (const auto m : modes) std::cout << fmt::format(" {:>8}", pipeline::modeName(m));
+  std::cout << "\n";
+  std::vector<int> false_lands(modes.size(), 0);
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    std::vector<int> succ(modes.size(), 0);
+    int n = 0;
+    for (const auto& run : r.runs) {
+      if (run.row != i) continue;
+      ++n;
+      for (size_t m = 0; m < modes.size(); ++m) {
+        succ[m] += run.success(m);
+        false_lands[m] += run.falseLand(m);
+      }
+    }
+    std::cout << fmt::format("{:<12} {:>6}", r.rows[i].name, n);
+    for (size_t m = 0; m < modes.size(); ++m) std::cout << fmt::format(" {:>7.0f}%", n ? 100.0 * succ[m] / n : 0.0);
+    std::cout << "\n";
+  }
+  std::cout << fmt::format("false LANDs: fused {}, stereo {}, mono {}; {} descents in {:.1f} s; report: {}/report.md\n",
+                           false_lands[0], false_lands[1], false_lands[2], r.runs.size(), r.wall_s, o.out_dir);
+  return 0;
+}
+
+}  // namespace
+
+EvalRun addTrialsCommand(CLI::App& app) {
+  auto o = std::make_shared<TrialsOptions>();
+  auto* cmd = app.add_subcommand(
+      "trials",
+      "the paper's landing trials (Tables 1 and 3) in simulation: closed-loop descents through the real graph per "
+      "row and seed, success rates fused / stereo alone / mono alone; report.md, trials.csv and PNGs in --out");
+  std::vector<std::string> row_names;
+  for (const auto& r : pipeline::campaignRows()) row_names.push_back(r.name);
+  cmd->add_option("--graph", o->graph, "graph file (default: built-in); the campaign sets a 2 m -> 1 m descent at 10 fps");
+  cmd->add_option("--set", o->sets, "override a graph key after the campaign's settings, e.g. --set sim.rig.width=640 (repeatable)");
+  cmd->add_option("--trials", o->trials, "trials (seeds) per row")->capture_default_str();
+  cmd->add_option("--rows", o->rows, fmt::format("rows, in order (default all): {}", fmt::join(row_names, ", ")))
+      ->delimiter(',');
+  cmd->add_option("--out", o->out_dir, "output folder")->capture_default_str();
+  cmd->add_option("--jobs,-j", o->jobs, "descents run in parallel (0 = the available cores)")->capture_default_str();
+  cmd->add_option("--unknown-frames", o->unknown_hold_frames, "UNKNOWN decisions in a row that stop a descent")
+      ->capture_default_str();
+  return [o, cmd] {
+    std::string line = "build/src/apps/lz-eval trials";
+    for (const auto* opt : cmd->get_options()) {
+      if (opt->get_name() == "--help") continue;
+      if (opt->count() == 0) continue;
+      if (opt->get_name() == "--rows") {
+        line += " --rows " + fmt::format("{}", fmt::join(opt->results(), ","));
+        continue;
+      }
+      for (const auto& v : opt->results()) line += " " + opt->get_name() + " " + v;
+    }
+    o->command_line = line;
+    return runTrials(*o);
+  };
+}
+
+}  // namespace lz::apps

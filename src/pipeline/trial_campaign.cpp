@@ -1,0 +1,502 @@
+#include "lz/pipeline/trial_campaign.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <thread>
+#include <unistd.h>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/runner.hpp"
+
+namespace lz::pipeline {
+
+namespace fs = std::filesystem;
+
+const std::vector<CampaignRow>& campaignRows() {
+  static const std::vector<CampaignRow> kRows = {
+      // Table 1: the monocular trials.
+      {"water", "Water", 1, "water", "pond (4 m radius) whose surface ripples under the downwash", {}, 0},
+      {"ground", "Ground", 1, "flat", "flat textured soil", {}, 0},
+      {"roof", "Roof", 1, "flat", "flat roof (flat textured plane, other seeds)", {}, 100},
+      {"grass", "Grass", 1, "grass", "grass, blades up to 8 cm, swaying in the downwash", {}, 0},
+      {"leaves", "Fallen leaves", 1, "leaves", "fallen leaves on soil, blown away by the downwash", {}, 0},
+      {"trees", "Trees", 1, "trees", "tree crowns (top 2.5 m) whose leaves move", {}, 0},
+      // Table 3: the stereo trials.
+      {"short_grass", "Short grass", 3, "grass", "short grass, blades up to 8 cm (other seeds)", {}, 100},
+      {"tarmac", "Tarmac", 3, "tarmac", "metalled road: dark, fine-grained", {}, 0},
+      {"box", "Box", 3, "box", "0.3 x 0.4 x 0.3 m box under the drone", {}, 0},
+      {"tables", "Tables", 3, "tables", "concrete tables (0.75 m) with benches (0.45 m)", {}, 0},
+      {"concrete", "Concrete", 3, "flat", "flat concrete (flat textured plane, other seeds)", {}, 200},
+      {"steps", "Steps", 3, "steps", "concrete staircase, 17 cm rise, 30 cm tread", {}, 0},
+      {"stones", "Stones", 3, "stones", "elliptical stones, 0.3 m major axis", {}, 0},
+      {"tall_grass", "Tall grass", 3, "tall_grass", "tall grass, blades up to 30 cm", {}, 0},
+      {"textureless", "Textureless", 3, "textureless", "uniformly coloured court (12 m square): cannot be vouched for",
+       {"sim.scene.textureless_half_m=6"}, 0},
+  };
+  return kRows;
+}
+
+std::vector<CampaignRow> selectCampaignRows(const std::vector<std::string>& names) {
+  const auto& all = campaignRows();
+  std::vector<CampaignRow> out;
+  for (const auto& n : names) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const CampaignRow& r) { return r.name == n; });
+    if (it == all.end()) {
+      std::vector<std::string> known;
+      for (const auto& r : all) known.push_back(r.name);
+      throw InputError("command line", "--rows", fmt::format("rows from: {} (got '{}')", fmt::join(known, ", "), n));
+    }
+    if (std::any_of(out.begin(), out.end(), [&](const CampaignRow& r) { return r.name == n; })) {
+      throw InputError("command line", "--rows", fmt::format("each row once (got '{}' twice)", n));
+    }
+    out.push_back(*it);
+  }
+  return out;
+}
+
+const std::vector<TrialMode>& campaignModes() {
+  static const std::vector<TrialMode> kModes = {TrialMode::Fused, TrialMode::StereoAlone, TrialMode::MonoAlone};
+  return kModes;
+}
+
+const char* modeName(TrialMode m) {
+  switch (m) {
+    case TrialMode::Fused: return "fused";
+    case TrialMode::StereoAlone: return "stereo";
+    case TrialMode::MonoAlone: return "mono";
+  }
+  return "?";
+}
+
+const char* modeTitle(TrialMode m) {
+  switch (m) {
+    case TrialMode::Fused: return "Fused (stereo + monocular)";
+    case TrialMode::StereoAlone: return "Stereo cue alone";
+    case TrialMode::MonoAlone: return "Monocular cue alone";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& campaignDescentSets() {
+  static const std::vector<std::string> kSets = {"runtime.deterministic=true",
+                                                 "sim.fps=10",
+                                                 "sim.trajectory.start_alt_m=2",
+                                                 "sim.trajectory.end_alt_m=1",
+                                                 "sim.trajectory.hover_start_s=0.3",
+                                                 "sim.trajectory.hover_end_s=0",
+                                                 "outputs.print_config=false",
+                                                 "runtime.stats_period_ms=0"};
+  return kSets;
+}
+
+namespace {
+
+GraphConfig loadConfig(const std::string& graph_file, const std::vector<std::string>& sets) {
+  return graph_file.empty() ? parseGraphConfig("{}", "(built-in)", sets) : loadGraphConfig(graph_file, sets);
+}
+
+std::vector<std::string> trialSets(const CampaignOptions& o, const CampaignRow& row, uint64_t seed) {
+  std::vector<std::string> sets = campaignDescentSets();
+  sets.push_back("sim.scene.type=" + row.scene);
+  sets.push_back("sim.seed=" + std::to_string(seed));
+  sets.insert(sets.end(), row.sets.begin(), row.sets.end());
+  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
+  // The campaign needs what each cue alone decides on the same frames, and one frame at a time.
+  sets.push_back("runtime.deterministic=true");
+  sets.push_back("fusion.cues=both");
+  return sets;
+}
+
+/// The overlay whose seq is the largest at or before `seq` (seq < 0: the last one).
+cv::Mat pickOverlay(const fs::path& dir, int64_t seq, int64_t& picked) {
+  int64_t best = -1;
+  fs::path best_path;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("overlay_", 0) != 0 || e.path().extension() != ".png") continue;
+    int64_t s = -1;
+    try {
+      s = std::stoll(n.substr(8));
+    } catch (const std::exception&) {
+      continue;
+    }
+    if ((seq < 0 || s <= seq) && s > best) {
+      best = s;
+      best_path = e.path();
+    }
+  }
+  picked = best;
+  return best < 0 ? cv::Mat() : cv::imread(best_path.string(), cv::IMREAD_COLOR);
+}
+
+TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool snapshot) {
+  const CampaignRow& row = o.rows[row_index];
+  TrialRun t;
+  t.row = row_index;
+  t.trial = trial;
+  t.seed = row.seed_offset + static_cast<uint64_t>(trial);
+  std::vector<std::string> sets = trialSets(o, row, t.seed);
+  fs::path overlay_dir;
+  if (snapshot) {
+    overlay_dir = fs::temp_directory_path() /
+                  fmt::format("lz_trials_{}_{}_{}", ::getpid(), row.name, t.seed);
+    fs::remove_all(overlay_dir);
+    sets.push_back("outputs.overlay_dir=" + overlay_dir.string());
+    sets.push_back("outputs.overlay_every=1");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const GraphConfig cfg = loadConfig(o.graph_file, sets);
+  std::vector<DecisionRecord> decisions;
+  {
+    auto src = makeSource(cfg);
+    PipelineRunner runner(cfg);
+    runner.run(*src, [&](const DecisionRecord& d) { decisions.push_back(d); }, nullptr);
+  }
+  for (const TrialMode m : campaignModes()) {
+    TrialRules rules = o.rules;
+    rules.mode = m;
+    t.outcomes.push_back(evaluateTrial(decisions, rules));
+  }
+  for (const auto& d : decisions) {
+    if (d.seq < 0) continue;
+    TrialSample s;
+    s.altitude_m = d.truth.altitude_m;
+    s.e_filtered_px = std::isfinite(d.homography_error_footprint_px) ? d.homography_error_footprint_px
+                                                                     : d.homography_error_px;
+    s.slope_deg = d.slope_deg;
+    t.samples.push_back(s);
+  }
+  if (!decisions.empty()) {
+    t.truth_safe_last = decisions.back().truth.footprint_safe;
+    t.truth_textured_last = decisions.back().truth.textured;
+  }
+  t.expect_land = t.truth_safe_last == 1 && t.truth_textured_last != 0;
+  if (snapshot) {
+    t.snapshot = pickOverlay(overlay_dir, t.outcomes.front().landed ? -1 : t.outcomes.front().stop_seq, t.snapshot_seq);
+    std::error_code ec;
+    fs::remove_all(overlay_dir, ec);
+  }
+  t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return t;
+}
+
+}  // namespace
+
+CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& progress) {
+  if (o.trials < 1) throw InputError("command line", "--trials", fmt::format("at least 1 trial per row (got {})", o.trials));
+  if (o.jobs < 1) throw InputError("command line", "--jobs", fmt::format("at least 1 (got {})", o.jobs));
+  if (o.rows.empty()) throw InputError("command line", "--rows", "at least one row");
+  // Validate the graph and the overrides once, up front (a bad key fails here, not in a worker).
+  const GraphConfig base = loadConfig(o.graph_file, trialSets(o, o.rows.front(), 1));
+  if (base.source.type != "sim") {
+    throw InputError(base.file.empty() ? "(built-in)" : base.file, "source.type",
+                     "sim (the campaign runs simulated descents), got '" + base.source.type + "'");
+  }
+
+  CampaignResult r;
+  r.rows = o.rows;
+  r.trials = o.trials;
+  r.graph_file = o.graph_file;
+  r.effective_sets = campaignDescentSets();
+  r.effective_sets.insert(r.effective_sets.end(), o.sets.begin(), o.sets.end());
+  r.mono_max_error_px = base.fusion.mono_max_error_px;
+  r.max_slope_deg = base.footprint.max_slope_deg;
+  r.unknown_hold_frames = o.rules.unknown_hold_frames;
+
+  const size_t total = o.rows.size() * static_cast<size_t>(o.trials);
+  r.runs.resize(total);
+  std::atomic<size_t> next{0};
+  std::mutex mu;
+  size_t done = 0;
+  std::exception_ptr error;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (;;) {
+      const size_t i = next.fetch_add(1);
+      if (i >= total) return;
+      {
+        std::lock_guard<std::mutex> lock(mu);
+        if (error) return;
+      }
+      const size_t row = i / static_cast<size_t>(o.trials);
+      const int trial = static_cast<int>(i % static_cast<size_t>(o.trials)) + 1;
+      try {
+        TrialRun t = runTrial(o, row, trial, o.snapshots && trial == 1);
+        std::lock_guard<std::mutex> lock(mu);
+        r.runs[i] = std::move(t);
+        ++done;
+        if (progress) progress(done, total, r.runs[i]);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!error) error = std::current_exception();
+        return;
+      }
+    }
+  };
+  const size_t n_threads = std::min<size_t>(static_cast<size_t>(o.jobs), total);
+  std::vector<std::thread> pool;
+  for (size_t k = 1; k < n_threads; ++k) pool.emplace_back(worker);
+  worker();
+  for (auto& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+namespace {
+
+std::string outcomeWord(const TrialOutcome& o) { return o.landed ? "LAND" : toString(o.stop_decision); }
+
+std::string csvQuote(const std::string& s) {
+  std::string q = "\"";
+  for (const char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string mdEscape(const std::string& s) {
+  std::string out;
+  for (const char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string num(double v, int digits = 2) { return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : std::string(); }
+
+/// Per row and mode: successes, landings, false LANDs.
+struct Tally {
+  int trials = 0, success = 0, landed = 0, false_land = 0, missed = 0, expect_land = 0;
+};
+
+Tally tally(const CampaignResult& r, size_t row, size_t mode) {
+  Tally t;
+  for (const auto& run : r.runs) {
+    if (run.row != row) continue;
+    ++t.trials;
+    t.success += run.success(mode);
+    t.landed += run.outcomes[mode].landed;
+    t.false_land += run.falseLand(mode);
+    t.missed += run.expect_land && !run.outcomes[mode].landed;
+    t.expect_land += run.expect_land;
+  }
+  return t;
+}
+
+std::string expectation(const Tally& t) {
+  if (t.expect_land == t.trials) return "land";
+  if (t.expect_land == 0) return "stop";
+  return fmt::format("land {}/{}", t.expect_land, t.trials);
+}
+
+}  // namespace
+
+std::string campaignMarkdown(const CampaignResult& r, const std::string& command_line) {
+  std::ostringstream md;
+  const auto& modes = campaignModes();
+  md << "# Landing trials in simulation (the paper's Tables 1 and 3)\n\n"
+     << "Each trial is one closed-loop descent through the real graph (deterministic mode) over a simulated "
+        "surface, seeded by `sim.seed`. The descent stops at the first ABORT, or at "
+     << r.unknown_hold_frames
+     << " UNKNOWN decisions in a row (a non-rigid hold does not stop it), and lands otherwise. "
+        "Success: it landed where the simulator's truth at touchdown says the footprint is safe and textured, "
+        "or it stopped where it says unsafe (or textureless, which the pipeline cannot vouch for). "
+        "The three modes judge the same descents: the fused decision, and what each cue alone decided "
+        "on the same frames.\n\n";
+  md << "Command:\n\n```sh\n" << command_line << "\n```\n\n";
+  md << fmt::format("Graph: {}; settings: `{}`.\n\n", r.graph_file.empty() ? "built-in defaults" : r.graph_file,
+                    fmt::join(r.effective_sets, " "));
+  int false_lands[3] = {0, 0, 0}, succ[3] = {0, 0, 0};
+  int total = 0;
+  for (size_t m = 0; m < modes.size(); ++m) {
+    md << "## " << modeTitle(modes[m]) << "\n\n"
+       << "| Surface | Table | Trials | Success rate | Landed | False LAND | Expected | Description |\n"
+       << "|---|---:|---:|---:|---:|---:|---|---|\n";
+    for (size_t i = 0; i < r.rows.size(); ++i) {
+      const Tally t = tally(r, i, m);
+      md << fmt::format("| {} | {} | {} | {:.0f}% | {} | {} | {} | {} |\n", r.rows[i].surface, r.rows[i].paper_table,
+                        t.trials, t.trials ? 100.0 * t.success / t.trials : 0.0, t.landed, t.false_land, expectation(t),
+                        mdEscape(r.rows[i].description));
+      false_lands[m] += t.false_land;
+      succ[m] += t.success;
+      if (m == 0) total += t.trials;
+    }
+    md << "\n";
+  }
+  md << "## Summary\n\n";
+  for (size_t m = 0; m < modes.size(); ++m) {
+    md << fmt::format("- **{}**: {} false LAND(s) across the campaign; {} of {} trials successful ({:.1f}%).\n",
+                      modeTitle(modes[m]), false_lands[m], succ[m], total, total ? 100.0 * succ[m] / total : 0.0);
+  }
+  md << fmt::format("\n{} rows x {} trials = {} descents, wall time {:.1f} s.\n\n", r.rows.size(), r.trials, total,
+                    r.wall_s);
+
+  md << "## Per row\n\n"
+     << "Overlay (the paper's colours: footprint cells green safe / yellow unsafe, cells outside blue safe / red "
+        "unsafe, grey unknown) of the first trial at or just before the fused decision's stop (the last frame when "
+        "it landed). Plot: the filtered homography error (footprint region when known) and the worst footprint "
+        "slope against altitude, every trial of the row, with the thresholds dashed.\n\n";
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    const CampaignRow& row = r.rows[i];
+    md << "### " << row.surface << " (`" << row.name << "`, scene `" << row.scene << "`)\n\n";
+    const TrialRun* first = nullptr;
+    for (const auto& run : r.runs) {
+      if (run.row == i && run.trial == 1) first = &run;
+    }
+    if (first && !first->snapshot.empty()) {
+      md << fmt::format("![{} overlay]({}_overlay.png) ", row.name, row.name);
+    }
+    md << fmt::format("![{} plot]({}_plot.png)\n\n", row.name, row.name);
+    md << "| Seed | Expected | Fused | Stereo alone | Mono alone |\n|---:|---|---|---|---|\n";
+    for (const auto& run : r.runs) {
+      if (run.row != i) continue;
+      md << "| " << run.seed << " | " << (run.expect_land ? "land" : "stop");
+      for (size_t m = 0; m < modes.size(); ++m) {
+        const TrialOutcome& o = run.outcomes[m];
+        std::string cell = o.landed ? std::string("LAND")
+                                    : fmt::format("{} at {} m: {}", outcomeWord(o), num(o.stop_altitude_m), o.stop_reason);
+        if (!run.success(m)) cell = "**" + cell + "** (fail)";
+        md << " | " << mdEscape(cell);
+      }
+      md << " |\n";
+    }
+    md << "\n";
+  }
+  return md.str();
+}
+
+std::string campaignCsv(const CampaignResult& r) {
+  std::ostringstream out;
+  out << "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,reason\n";
+  const auto& modes = campaignModes();
+  for (const auto& run : r.runs) {
+    for (size_t m = 0; m < modes.size(); ++m) {
+      const TrialOutcome& o = run.outcomes[m];
+      out << r.rows[run.row].name << ',' << run.seed << ',' << modeName(modes[m]) << ',' << outcomeWord(o) << ','
+          << (run.success(m) ? 1 : 0) << ',' << (run.expect_land ? "land" : "stop") << ','
+          << (o.landed ? std::string() : num(o.stop_altitude_m, 3)) << ',' << o.hold_frames << ','
+          << csvQuote(o.landed ? std::string() : o.stop_reason) << '\n';
+    }
+  }
+  return out.str();
+}
+
+cv::Mat campaignPlot(const CampaignResult& r, size_t row) {
+  const int W = 900, PH = 300, L = 70, R = 20, T = 40, B = 45, GAP = 20;
+  const int H = T + 2 * PH + GAP + B;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  std::vector<const TrialRun*> runs;
+  for (const auto& run : r.runs) {
+    if (run.row == row) runs.push_back(&run);
+  }
+  double amin = 1e9, amax = -1e9, emax = r.mono_max_error_px * 1.5, smax = r.max_slope_deg * 1.5;
+  for (const auto* run : runs) {
+    for (const auto& s : run->samples) {
+      if (!std::isfinite(s.altitude_m)) continue;
+      amin = std::min(amin, s.altitude_m);
+      amax = std::max(amax, s.altitude_m);
+      if (std::isfinite(s.e_filtered_px)) emax = std::max(emax, s.e_filtered_px);
+      if (std::isfinite(s.slope_deg)) smax = std::max(smax, s.slope_deg);
+    }
+  }
+  if (!(amax > amin)) {
+    amin = 0;
+    amax = 1;
+  }
+  emax *= 1.05;
+  smax *= 1.05;
+  // Altitude decreases to the right: the descent reads left to right.
+  auto X = [&](double a) { return L + static_cast<int>(std::lround((amax - a) / (amax - amin) * (W - L - R))); };
+  const cv::Scalar black(0, 0, 0);
+  const std::string title = fmt::format("{} ({}): {} trial(s)", r.rows[row].surface, r.rows[row].scene, runs.size());
+  cv::putText(img, title, cv::Point(L, 22), cv::FONT_HERSHEY_SIMPLEX, 0.55, black, 1, cv::LINE_AA);
+  auto panel = [&](int top, double ymax, double threshold, const std::string& label, auto value) {
+    auto Y = [&](double v) { return top + PH - static_cast<int>(std::lround(std::min(v, ymax) / ymax * PH)); };
+    cv::rectangle(img, cv::Point(L, top), cv::Point(W - R, top + PH), black, 1);
+    for (int k = 0; k <= 4; ++k) {
+      const double v = ymax * k / 4;
+      cv::line(img, cv::Point(L - 4, Y(v)), cv::Point(L, Y(v)), black, 1);
+      cv::putText(img, fmt::format("{:.2f}", v), cv::Point(6, Y(v) + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1);
+    }
+    cv::putText(img, label, cv::Point(L + 8, top + 16), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1, cv::LINE_AA);
+    for (int x = L; x < W - R; x += 12) {
+      cv::line(img, cv::Point(x, Y(threshold)), cv::Point(std::min(x + 6, W - R), Y(threshold)), cv::Scalar(0, 0, 220), 1);
+    }
+    for (size_t k = 0; k < runs.size(); ++k) {
+      const cv::Scalar colour = cv::Scalar((53 * k + 200) % 256, (97 * k + 80) % 200, (151 * k) % 180);
+      const auto& ss = runs[k]->samples;
+      for (size_t i = 1; i < ss.size(); ++i) {
+        const double a0 = ss[i - 1].altitude_m, a1 = ss[i].altitude_m, v0 = value(ss[i - 1]), v1 = value(ss[i]);
+        if (std::isfinite(a0) && std::isfinite(a1) && std::isfinite(v0) && std::isfinite(v1)) {
+          cv::line(img, cv::Point(X(a0), Y(v0)), cv::Point(X(a1), Y(v1)), colour, 2, cv::LINE_AA);
+        }
+      }
+    }
+  };
+  panel(T, emax, r.mono_max_error_px, "filtered homography error (px); threshold dashed",
+        [](const TrialSample& s) { return s.e_filtered_px; });
+  panel(T + PH + GAP, smax, r.max_slope_deg, "worst footprint slope (deg); threshold dashed",
+        [](const TrialSample& s) { return s.slope_deg; });
+  for (int k = 0; k <= 4; ++k) {
+    const double a = amax - (amax - amin) * k / 4;
+    cv::putText(img, fmt::format("{:.2f}", a), cv::Point(X(a) - 14, H - B + 18), cv::FONT_HERSHEY_SIMPLEX, 0.4, black, 1);
+  }
+  cv::putText(img, "altitude (m), descending", cv::Point(W / 2 - 80, H - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, black, 1,
+              cv::LINE_AA);
+  return img;
+}
+
+namespace {
+
+void writeText(const fs::path& path, const std::string& text) {
+  std::ofstream f(path);
+  f << text;
+  f.close();
+  if (!f) throw InputError(path.string(), "--out", "a writable output file");
+}
+
+void writePng(const fs::path& path, const cv::Mat& img) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path.string(), img);
+  } catch (const cv::Exception&) {
+    ok = false;
+  }
+  if (!ok) throw InputError(path.string(), "--out", "a writable PNG path");
+}
+
+}  // namespace
+
+void writeCampaignReport(const CampaignResult& r, const std::string& out_dir, const std::string& command_line) {
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (!fs::is_directory(out_dir)) throw InputError(out_dir, "--out", "a folder that can be created");
+  const fs::path dir(out_dir);
+  writeText(dir / "report.md", campaignMarkdown(r, command_line));
+  writeText(dir / "trials.csv", campaignCsv(r));
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    writePng(dir / (r.rows[i].name + "_plot.png"), campaignPlot(r, i));
+    for (const auto& run : r.runs) {
+      if (run.row == i && run.trial == 1 && !run.snapshot.empty()) {
+        // At most 640 px wide: the committed report stays small.
+        cv::Mat img = run.snapshot;
+        if (img.cols > 640) {
+          cv::resize(run.snapshot, img, cv::Size(640, static_cast<int>(std::lround(640.0 * img.rows / img.cols))), 0, 0,
+                     cv::INTER_AREA);
+        }
+        writePng(dir / (r.rows[i].name + "_overlay.png"), img);
+      }
+    }
+  }
+}
+
+}  // namespace lz::pipeline

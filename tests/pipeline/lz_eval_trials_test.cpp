@@ -1,0 +1,181 @@
+// Runs the real `lz-eval trials` (the paper's landing-trial campaign) as a CI smoke version: two
+// trials per row on two fast rows, a shorter descent at half resolution. Checks the report, the CSV
+// and the PNGs, that the results do not depend on --jobs, and the exit code for bad input.
+// Plus unit checks of the campaign library on a hand-made result.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/trial_campaign.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using lz::test::binary;
+using lz::test::runCommand;
+using lz::test::TempDir;
+
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+/// A decodable image with some variation (not one constant colour).
+void expectNonTrivialPng(const std::filesystem::path& p) {
+  ASSERT_TRUE(std::filesystem::is_regular_file(p)) << p;
+  const cv::Mat img = cv::imread(p.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty()) << p;
+  EXPECT_GE(img.cols, 100) << p;
+  EXPECT_GE(img.rows, 100) << p;
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(img, mean, stddev);
+  EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 1.0) << p << " is a constant image";
+}
+
+// Half resolution (same field of view), 1.6 m -> 1 m: about 15 frames a descent.
+const std::string kSmokeSets =
+    " --set sim.rig.width=640 --set sim.rig.height=360 --set sim.rig.focal_px=350"
+    " --set sim.trajectory.start_alt_m=1.6";
+
+std::string trialsCommand(const std::string& out, int jobs) {
+  return binary("lz-eval") + " trials --rows ground,box --trials 2 --jobs " + std::to_string(jobs) + " --out " + out +
+         kSmokeSets;
+}
+
+TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
+  TempDir tmp("lz_eval_trials");
+  const auto a = tmp.path / "jobs1", b = tmp.path / "jobs2";
+  std::string out;
+  ASSERT_EQ(runCommand(trialsCommand(a.string(), 1), out), 0) << out;
+  EXPECT_NE(out.find("lz-eval trials: 4/4"), std::string::npos) << "a line per finished trial off a terminal:\n" << out;
+  EXPECT_NE(out.find("false LANDs: fused 0"), std::string::npos) << out;
+  ASSERT_EQ(runCommand(trialsCommand(b.string(), 2), out), 0) << out;
+
+  // Report: one table per mode in the paper's layout, the summary, the pictures referenced.
+  const std::string md = readFile(a / "report.md");
+  for (const std::string s : {"## Fused (stereo + monocular)", "## Stereo cue alone", "## Monocular cue alone",
+                              "| Surface | Table | Trials | Success rate |", "| Ground | 1 | 2 |", "| Box | 3 | 2 |",
+                              "false LAND", "(ground_overlay.png)", "(ground_plot.png)", "(box_overlay.png)",
+                              "(box_plot.png)", "--trials 2 --rows ground,box"}) {
+    EXPECT_NE(md.find(s), std::string::npos) << "report.md lacks '" << s << "':\n" << md;
+  }
+  for (const std::string png : {"ground_overlay.png", "ground_plot.png", "box_overlay.png", "box_plot.png"}) {
+    expectNonTrivialPng(a / png);
+    expectNonTrivialPng(b / png);
+  }
+
+  // CSV: header + rows x trials x modes; the same with one job or two.
+  const std::string csv_a = readFile(a / "trials.csv"), csv_b = readFile(b / "trials.csv");
+  const auto rows = lines(csv_a);
+  ASSERT_EQ(rows.size(), 1u + 2 * 2 * 3) << csv_a;
+  EXPECT_EQ(rows[0], "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,reason");
+  EXPECT_EQ(csv_a, csv_b) << "results depend on --jobs";
+  // Flat ground lands, the box under the drone stops it (stereo sees it; fused must not land).
+  for (const auto& l : rows) {
+    const bool fused = l.find(",fused,") != std::string::npos, stereo = l.find(",stereo,") != std::string::npos;
+    if (l.rfind("ground,", 0) == 0 && fused) {
+      EXPECT_NE(l.find(",LAND,1,land,"), std::string::npos) << l;
+    }
+    if (l.rfind("box,", 0) == 0 && fused) {
+      EXPECT_NE(l.find(",1,stop,"), std::string::npos) << l;
+    }
+    if (l.rfind("box,", 0) == 0 && stereo) {
+      EXPECT_EQ(l.find(",LAND,"), std::string::npos) << l;
+    }
+  }
+  // The report's tables and per-trial cells (everything but its wall time) are the same too.
+  const std::string md_b = readFile(b / "report.md");
+  auto tables = [](const std::string& m) {
+    const size_t from = m.find("## Fused"), wall = m.find(" descents, wall time"), per_row = m.find("## Per row");
+    return m.substr(from, wall - from) + m.substr(per_row);
+  };
+  EXPECT_EQ(tables(md), tables(md_b)) << "report depends on --jobs";
+}
+
+TEST(LzEvalTrials, BadInputExitsTwoNamingTheOption) {
+  std::string out;
+  EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground,nope --trials 1 --out /tmp/lz_never", out), 2) << out;
+  EXPECT_NE(out.find("--rows"), std::string::npos) << out;
+  EXPECT_NE(out.find("nope"), std::string::npos) << out;
+  EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground --trials 0 --out /tmp/lz_never", out), 2) << out;
+  EXPECT_NE(out.find("--trials"), std::string::npos) << out;
+  EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground --jobs -1 --out /tmp/lz_never", out), 2) << out;
+  EXPECT_NE(out.find("--jobs"), std::string::npos) << out;
+  EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground --set sim.nokey=1 --out /tmp/lz_never", out), 2) << out;
+  EXPECT_NE(out.find("sim.nokey"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists("/tmp/lz_never"));
+}
+
+TEST(LzEvalTrialsLib, RowsCoverBothTablesWithUniqueNames) {
+  const auto& rows = lz::pipeline::campaignRows();
+  EXPECT_EQ(rows.size(), 15u);
+  std::set<std::string> names, scenes;
+  int t1 = 0, t3 = 0;
+  for (const auto& r : rows) {
+    EXPECT_TRUE(names.insert(r.name).second) << r.name;
+    scenes.insert(r.scene);
+    EXPECT_FALSE(r.description.empty());
+    t1 += r.paper_table == 1;
+    t3 += r.paper_table == 3;
+  }
+  EXPECT_EQ(t1, 6);
+  EXPECT_EQ(t3, 9);
+  for (const std::string s : {"water", "flat", "grass", "leaves", "trees", "tarmac", "box", "tables", "steps", "stones",
+                              "tall_grass", "textureless"}) {
+    EXPECT_TRUE(scenes.count(s)) << s;
+  }
+  EXPECT_THROW(lz::pipeline::selectCampaignRows({"box", "box"}), lz::InputError);
+  try {
+    lz::pipeline::selectCampaignRows({"chair"});
+    FAIL();
+  } catch (const lz::InputError& e) {
+    EXPECT_EQ(e.field(), "--rows");
+  }
+}
+
+TEST(LzEvalTrialsLib, SuccessAndFalseLandFromTruth) {
+  lz::pipeline::CampaignResult r;
+  r.rows = lz::pipeline::selectCampaignRows({"water"});
+  r.trials = 1;
+  lz::pipeline::TrialRun run;
+  run.seed = 1;
+  run.expect_land = false;
+  lz::pipeline::TrialOutcome landed, stopped;
+  landed.landed = true;
+  stopped.stop_decision = lz::Decision::Abort;
+  stopped.stop_altitude_m = 1.8;
+  stopped.stop_reason = "mono: non-rigid, \"not clearing\"";
+  run.outcomes = {stopped, landed, stopped};  // fused, stereo, mono
+  r.runs.push_back(run);
+  EXPECT_TRUE(run.success(0));
+  EXPECT_TRUE(run.falseLand(1));
+  EXPECT_FALSE(run.falseLand(2));
+  const std::string csv = lz::pipeline::campaignCsv(r);
+  EXPECT_NE(csv.find("water,1,fused,ABORT,1,stop,1.800,0,\"mono: non-rigid, \"\"not clearing\"\"\""), std::string::npos) << csv;
+  EXPECT_NE(csv.find("water,1,stereo,LAND,0,stop,,0,\"\""), std::string::npos) << csv;
+  const std::string md = lz::pipeline::campaignMarkdown(r, "cmd");
+  EXPECT_NE(md.find("| Water | 1 | 1 | 100% | 0 | 0 | stop |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Water | 1 | 1 | 0% | 1 | 1 | stop |"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Stereo cue alone**: 1 false LAND(s)"), std::string::npos) << md;
+  const cv::Mat plot = lz::pipeline::campaignPlot(r, 0);
+  EXPECT_FALSE(plot.empty());
+}
+
+}  // namespace
