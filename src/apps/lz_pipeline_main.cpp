@@ -14,6 +14,7 @@
 
 #include "lz/capture/aravis_camera.hpp"
 #include "lz/core/error.hpp"
+#include "lz/pipeline/flight_recorder.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/runner.hpp"
 
@@ -37,11 +38,15 @@ int main(int argc, char** argv) {
   bool quiet = false;
   bool print_only = false;
   bool list_cameras = false;
+  std::string flight_log;
   std::vector<std::string> sets;
   app.add_option("--graph,-g", graph_file, "graph file (YAML, see graphs/); default: built-in simulated descent")
       ->check(CLI::ExistingFile);
   app.add_option("--frames,-n", frames, "stop after N frames (0 = the whole source)")->check(CLI::NonNegativeNumber);
   app.add_option("--overlay-dir", overlay_dir, "write the paper's overlay PNG for each frame into DIR");
+  app.add_option("--flight-log", flight_log,
+                 "append every decision to this JSONL flight log too (flushed per decision, fdatasync per "
+                 "outputs.flight_log_fsync_ms; an existing log is rotated to FILE.1)");
   app.add_option("--threads,-j", threads, "oneTBB arena size (default: runtime.threads)")->check(CLI::PositiveNumber);
   app.add_flag("--deterministic", deterministic,
                "one thread, every frame decided in order, no deadlines (tests and replay)");
@@ -75,6 +80,7 @@ int main(int argc, char** argv) {
                                         : lz::pipeline::loadGraphConfig(graph_file, sets);
     if (frames > 0) cfg.source.max_frames = frames;
     if (!overlay_dir.empty()) cfg.outputs.overlay_dir = overlay_dir;
+    if (!flight_log.empty()) cfg.outputs.flight_log = flight_log;
     if (threads > 0) cfg.runtime.threads = threads;
     if (deterministic) cfg.runtime.deterministic = true;
     if (quiet) {
@@ -91,6 +97,16 @@ int main(int argc, char** argv) {
     if (cfg.source.type == "sim") std::cerr << "lz: rendering the simulated descent ahead into memory..." << std::endl;
     auto source = lz::pipeline::makeSource(cfg);
     std::cerr << "lz: source: " << source->describe() << std::endl;
+    std::unique_ptr<lz::pipeline::FlightRecorder> recorder;
+    if (!cfg.outputs.flight_log.empty()) {
+      recorder = std::make_unique<lz::pipeline::FlightRecorder>(lz::pipeline::FlightRecorderConfig{
+          cfg.outputs.flight_log, cfg.outputs.flight_log_fsync_ms, cfg.outputs.flight_log_keep});
+      if (!recorder->rotatedTo().empty()) {
+        std::cerr << "lz: previous flight log " << (recorder->previousCrashed() ? "(no end line: a crash) " : "")
+                  << "kept as " << recorder->rotatedTo() << std::endl;
+      }
+    }
+    uint64_t flight_errors = 0;
     lz::pipeline::PipelineRunner runner(cfg);
     // Ctrl-C / SIGTERM end a live run cleanly (the summary is still printed).
     std::signal(SIGINT, onSignal);
@@ -114,10 +130,22 @@ int main(int argc, char** argv) {
       }
     } join_stopper{run_done, stopper};
     const auto result = runner.run(
-        *source, [](const lz::pipeline::DecisionRecord& r) { std::cout << lz::pipeline::toJsonLine(r) << '\n'; },
+        *source,
+        [&](const lz::pipeline::DecisionRecord& r) {
+          const std::string line = lz::pipeline::toJsonLine(r);
+          std::cout << line << '\n';
+          if (!recorder) return;
+          try {
+            recorder->append(line);
+          } catch (const std::exception& e) {  // disk full: the decision stream goes on
+            if (flight_errors++ == 0) std::cerr << "lz: flight log: " << e.what() << std::endl;
+          }
+        },
         &std::cerr);
     std::cout.flush();
+    if (recorder) recorder->close();
     std::cerr << result.summary;
+    if (recorder) std::cerr << "flight log: " << recorder->lines() << " lines, " << flight_errors << " write errors\n";
     return 0;
   } catch (const lz::InputError& e) {
     std::cerr << "lz-pipeline: error: " << e.what() << std::endl;

@@ -155,6 +155,9 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("overlay_dir", g.outputs.overlay_dir, "overlay PNG folder (\"\" = off)");
     c.field("overlay_every", g.outputs.overlay_every, 1, 100000, "write every n-th overlay");
     c.field("print_config", g.outputs.print_config, "print the effective config at start");
+    c.field("flight_log", g.outputs.flight_log, "flight recorder JSONL (\"\" = off; an old log is rotated to .1)");
+    c.field("flight_log_fsync_ms", g.outputs.flight_log_fsync_ms, 0, 3600000, "fdatasync the flight log at most this often (0 = every decision)");
+    c.field("flight_log_keep", g.outputs.flight_log_keep, 1, 1000, "rotated flight logs kept");
   });
 }
 

@@ -66,6 +66,9 @@ struct OutputsConfig {
   std::string overlay_dir;       ///< write overlay PNGs here ("" = off)
   int overlay_every = 1;         ///< write every n-th overlay
   bool print_config = true;      ///< print the effective config to stderr at start
+  std::string flight_log;        ///< flight recorder JSONL ("" = off; an existing log is rotated, never overwritten)
+  double flight_log_fsync_ms = 1000;  ///< fdatasync the flight log at most this often (0 = every decision)
+  int flight_log_keep = 5;       ///< rotated flight logs kept (flight_log.1 .. .N)
 };
 
 struct GraphConfig {
