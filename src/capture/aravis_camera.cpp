@@ -306,15 +306,18 @@ void AravisCamera::configure(Conn& c) {
   width_ = w;
   height_ = h;
 
+  const guint payload = arv_camera_get_payload(cam, &err);
+  check("width", "payload size");
   c.nice = s_.stream_nice;
   c.stream = arv_camera_create_stream(cam, onStreamEvent, &c, &err);
   if (!c.stream) throw std::runtime_error(fmt::format("{}: cannot create a stream: {}", who, takeError(err)));
   if (ARV_IS_GV_STREAM(c.stream)) {
-    // The default receive buffer loses frames at 640x480; size it to the payload.
-    g_object_set(c.stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_AUTO, nullptr);
+    // The default receive buffer loses frames at 640x480. Aravis's automatic mode sizes the socket
+    // buffer to the payload only once the first frame is under way, which loses that frame; a fixed
+    // size of two payloads from the start does not (the kernel caps it at net.core.rmem_max).
+    const gint bytes = static_cast<gint>(std::min<guint64>(2ULL * payload, 64ULL << 20));
+    g_object_set(c.stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size", bytes, nullptr);
   }
-  const guint payload = arv_camera_get_payload(cam, &err);
-  check("width", "payload size");
   const int n = std::max(2, s_.buffers);
   c.arrive = std::vector<std::atomic<int64_t>>(static_cast<size_t>(n));
   for (int i = 0; i < n; ++i) {
