@@ -1,77 +1,300 @@
-// Per-stage benchmarks of the stereo cue on a simulated 1280x720 frame at 3 m (BM, 64 and 96
-// disparities). Run: build/perf/lz_stages_bench. Compare stages against each other in one run.
+// Per-stage benchmarks of the pipeline (issue 7) at 640x480, 1280x720 and 2208x1242 (ZED 2K), on a
+// simulated stereo pair (the default textured flat ground, hovering at 3 m, the rig's distortion and
+// misalignment), rendered once per resolution outside the timed loops. The focal length scales with
+// the width (700 px at 1280) so every resolution sees the same field of view.
+//   BM_Rectify      Rectifier::rectify, left + right remap (parallel_lr as the graph; x_serial = the
+//                   same with parallel_lr off, timed in the same iterations, / this)
+//   BM_Match        each matcher (bm, bm_wls_lrc, sgbm, sgbm_wls_lrc), 64 disparities, the graph's
+//                   other defaults; x_bm = this / plain BM, timed in the same iterations
+//   BM_Madgwick     the imu node for one frame interval (10 samples at 200 Hz / 20 fps): MadgwickFilter
+//                   update + AttitudeBuffer push per sample (resolution-independent)
+//   BM_CloudGravity the cloud node: attitude lookup, R_level_rect = levelFromRect, CloudBuilder::build
+//   BM_GridPlaneFit the grid node: TerrainGrid::evaluate (a CellPlaneFit per 0.5 m cell) + evaluateFootprint
+//   BM_Homography   the homography node: footprintRegion + HomographyCue::process (least squares,
+//                   20 px grid, footprint region), on two successive frames fed alternately
+//   BM_Fuse         fusion::fuse() on this resolution's stereo verdict and homography result (one call;
+//                   the decide node makes three: fused, stereo alone, mono alone)
+// Counters: Mpx = image megapixels per second; points = cloud points; valid = valid disparity share.
+// Run: build/perf/lz_stages_bench --benchmark_min_time=0.2 [--benchmark_filter=BM_Match]
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <map>
+#include <memory>
+#include <utility>
+
 #include "lz/core/geometry.hpp"
+#include "lz/fusion/fusion_rules.hpp"
+#include "lz/imu/attitude_buffer.hpp"
+#include "lz/imu/madgwick_filter.hpp"
+#include "lz/mono/homography_cue.hpp"
 #include "lz/sim/simulator.hpp"
-#include "lz/stereo/block_matcher.hpp"
 #include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/matcher.hpp"
 #include "lz/stereo/rectifier.hpp"
 #include "lz/terrain/footprint.hpp"
+#include "lz/terrain/footprint_region.hpp"
 #include "lz/terrain/terrain_grid.hpp"
 
 namespace {
 
-struct Fixture {
-  lz::sim::SimConfig cfg;
+constexpr int kDisparities = 64;
+constexpr double kAltitudeM = 3.0;  // 64 disparities reach down to 2.3 m at 2208x1242
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+lz::stereo::MatcherConfig matcherConfig(const std::string& type) {
+  lz::stereo::MatcherConfig m;
+  m.type = type;
+  m.num_disparities = kDisparities;
+  return m;
+}
+
+/// Everything a stage needs at one resolution, built once: each stage's input is the previous
+/// stage's real output on the same frame.
+struct Scene {
+  int w = 0, h = 0;
   std::unique_ptr<lz::sim::Simulator> sim;
-  lz::sim::SimFrame frame;
+  lz::sim::SimFrame f0, f1;                    // two successive frames
   std::unique_ptr<lz::stereo::Rectifier> rect;
-  cv::Mat l, r;
-  Eigen::Matrix3d R_level_rect;
-  Fixture() {
-    cfg.trajectory.start_alt_m = 3;
-    cfg.trajectory.end_alt_m = 3;
+  cv::Mat l0, r0, l1, r1;                      // rectified
+  Eigen::Matrix3d R_cam0_rect, R_level_rect;
+  std::vector<lz::ImuSample> imu_before;       // samples up to f0
+  std::vector<lz::ImuSample> imu_between;      // samples in (f0, f1]
+  lz::stereo::Disparity disp;                  // BM, 64 disparities, of f0
+  lz::terrain::PointCloud cloud;
+  lz::terrain::GridResult grid;
+  lz::terrain::StereoVerdict verdict;
+  std::vector<cv::Point2f> region;             // the footprint (+ 0.1 m) in the f0 image
+  lz::mono::HomographyResult mono;             // of f1 against f0
+
+  Scene(int width, int height) : w(width), h(height) {
+    lz::sim::SimConfig cfg;
+    cfg.rig.width = w;
+    cfg.rig.height = h;
+    cfg.rig.focal_px = 700.0 * w / 1280.0;
+    cfg.trajectory.start_alt_m = kAltitudeM;
+    cfg.trajectory.end_alt_m = kAltitudeM;
     sim = std::make_unique<lz::sim::Simulator>(cfg);
-    frame = sim->renderFrame(0);
+    f0 = sim->renderFrame(10);
+    f1 = sim->renderFrame(11);
     rect = std::make_unique<lz::stereo::Rectifier>(sim->calibration());
-    rect->rectify(frame.left, frame.right, l, r);
-    R_level_rect = lz::levelFromWorldCam(frame.T_world_cam0.R_world_body) * rect->geometry().R_cam0_rect();
+    rect->rectify(f0.left, f0.right, l0, r0);
+    rect->rectify(f1.left, f1.right, l1, r1);
+    R_cam0_rect = rect->geometry().R_cam0_rect();
+    for (const auto& s : sim->imu()) {
+      if (s.t_ns <= f0.t_ns) imu_before.push_back(s);
+      else if (s.t_ns <= f1.t_ns) imu_between.push_back(s);
+    }
+    lz::imu::MadgwickFilter mf;
+    for (const auto& s : imu_before) mf.update(s);
+    R_level_rect = lz::levelFromRect(mf.q_world_body(), R_cam0_rect);
+    disp = lz::stereo::makeMatcher(matcherConfig("bm"))->compute(l0, r0);
+    cloud = lz::stereo::CloudBuilder(rect->geometry(), lz::stereo::CloudConfig{}).build(disp, R_level_rect);
+    grid = lz::terrain::TerrainGrid(lz::terrain::GridConfig{}).evaluate(cloud);
+    verdict = lz::terrain::evaluateFootprint(grid, lz::terrain::FootprintConfig{});
+    region = lz::terrain::footprintRegion(rect->geometry().K, R_level_rect, cloud.footprint_median_height_m, 0.6);
+    lz::mono::HomographyCue cue;
+    cue.process(l0, f0.t_ns);
+    mono = cue.process(l1, f1.t_ns, &region);
   }
+  double pixels() const { return static_cast<double>(w) * h; }
 };
 
-Fixture& fx() {
-  static Fixture f;
-  return f;
+Scene& sceneAt(int w, int h) {
+  static std::map<std::pair<int, int>, std::unique_ptr<Scene>> cache;
+  auto& s = cache[{w, h}];
+  if (!s) s = std::make_unique<Scene>(w, h);
+  return *s;
+}
+
+Scene& sceneOf(const benchmark::State& st) { return sceneAt(static_cast<int>(st.range(0)), static_cast<int>(st.range(1))); }
+
+void setPixelRate(benchmark::State& st, const Scene& s) {
+  st.counters["Mpx"] = benchmark::Counter(s.pixels() * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+double validShare(const lz::stereo::Disparity& d) {
+  return d.valid.empty() ? 0.0 : static_cast<double>(cv::countNonZero(d.valid)) / static_cast<double>(d.valid.total());
 }
 
 void BM_Rectify(benchmark::State& st) {
-  auto& f = fx();
-  cv::Mat l, r;
+  Scene& s = sceneOf(st);
+  lz::stereo::RectifyConfig serial_cfg;
+  serial_cfg.parallel_lr = false;
+  const lz::stereo::Rectifier serial(s.sim->calibration(), serial_cfg);  // the reference
+  cv::Mat l, r, ls, rs;
+  s.rect->rectify(s.f0.left, s.f0.right, l, r);  // warm-up: output buffers allocated
+  serial.rectify(s.f0.left, s.f0.right, ls, rs);
+  double t_this = 0, t_ref = 0;
   for (auto _ : st) {
-    f.rect->rectify(f.frame.left, f.frame.right, l, r);
+    const auto t0 = Clock::now();
+    s.rect->rectify(s.f0.left, s.f0.right, l, r);
     benchmark::DoNotOptimize(l.data);
+    benchmark::DoNotOptimize(r.data);
+    t_this += secondsSince(t0);
+    st.PauseTiming();
+    const auto t1 = Clock::now();
+    serial.rectify(s.f0.left, s.f0.right, ls, rs);
+    benchmark::DoNotOptimize(ls.data);
+    t_ref += secondsSince(t1);
+    st.ResumeTiming();
   }
+  setPixelRate(st, s);
+  st.counters["x_serial"] = t_this > 0 ? t_ref / t_this : 0.0;
+  st.SetLabel("parallel_lr");
 }
-BENCHMARK(BM_Rectify)->Unit(benchmark::kMillisecond);
 
-void BM_BlockMatch(benchmark::State& st) {
-  auto& f = fx();
-  lz::stereo::MatcherConfig mc;
-  mc.num_disparities = static_cast<int>(st.range(0));
-  lz::stereo::BlockMatcher bm(mc);
+const char* const kMatchers[] = {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc"};
+
+void BM_Match(benchmark::State& st) {
+  Scene& s = sceneOf(st);
+  const std::string type = kMatchers[st.range(2)];
+  auto matcher = lz::stereo::makeMatcher(matcherConfig(type));
+  auto reference = type == "bm" ? nullptr : lz::stereo::makeMatcher(matcherConfig("bm"));
+  // Warm-up outside the timed loop: the first compute() allocates the matchers' buffers (tens of
+  // MB at 2208x1242), which would otherwise land in the few timed iterations of the large sizes.
+  lz::stereo::Disparity d = matcher->compute(s.l0, s.r0);
+  if (reference) benchmark::DoNotOptimize(reference->compute(s.l0, s.r0).disp_px.data);
+  double t_this = 0, t_ref = 0;
   for (auto _ : st) {
-    auto d = bm.compute(f.l, f.r);
+    const auto t0 = Clock::now();
+    d = matcher->compute(s.l0, s.r0);
     benchmark::DoNotOptimize(d.disp_px.data);
+    t_this += secondsSince(t0);
+    if (reference) {
+      st.PauseTiming();
+      const auto t1 = Clock::now();
+      const auto dr = reference->compute(s.l0, s.r0);
+      benchmark::DoNotOptimize(dr.disp_px.data);
+      t_ref += secondsSince(t1);
+      st.ResumeTiming();
+    }
   }
+  setPixelRate(st, s);
+  st.counters["valid"] = validShare(d);
+  st.counters["x_bm"] = reference ? (t_ref > 0 ? t_this / t_ref : 0.0) : 1.0;
+  st.SetLabel(type + ", " + std::to_string(kDisparities) + " disparities");
 }
-BENCHMARK(BM_BlockMatch)->Arg(64)->Arg(96)->Unit(benchmark::kMillisecond);
 
-void BM_CloudAndGrid(benchmark::State& st) {
-  auto& f = fx();
-  lz::stereo::MatcherConfig mc;
-  lz::stereo::BlockMatcher bm(mc);
-  const auto d = bm.compute(f.l, f.r);
-  lz::stereo::CloudBuilder cb(f.rect->geometry(), lz::stereo::CloudConfig{});
-  lz::terrain::TerrainGrid grid(lz::terrain::GridConfig{});
+void BM_Madgwick(benchmark::State& st) {
+  Scene& s = sceneAt(1280, 720);  // the IMU stream does not depend on the image size
+  lz::imu::MadgwickFilter warm;
+  for (const auto& smp : s.imu_before) warm.update(smp);
   for (auto _ : st) {
-    const auto cloud = cb.build(d, f.R_level_rect);
-    const auto g = grid.evaluate(cloud);
+    lz::imu::MadgwickFilter mf = warm;
+    lz::imu::AttitudeBuffer buf(64);
+    for (const auto& smp : s.imu_between) {
+      if (mf.update(smp)) buf.push(smp.t_ns, mf.q_world_body());
+    }
+    benchmark::DoNotOptimize(buf.newestTimeNs());
+  }
+  st.counters["samples"] = static_cast<double>(s.imu_between.size());
+  st.counters["Msamples"] =
+      benchmark::Counter(1e-6 * static_cast<double>(s.imu_between.size()), benchmark::Counter::kIsIterationInvariantRate);
+  st.SetLabel("one frame interval (incl. a 64-slot AttitudeBuffer)");
+}
+
+void BM_CloudGravity(benchmark::State& st) {
+  Scene& s = sceneOf(st);
+  lz::imu::MadgwickFilter mf;
+  lz::imu::AttitudeBuffer att;
+  for (const auto& smp : s.imu_before) {
+    if (mf.update(smp)) att.push(smp.t_ns, mf.q_world_body());
+  }
+  const lz::stereo::CloudBuilder cb(s.rect->geometry(), lz::stereo::CloudConfig{});
+  const int64_t tol = 20'000'000;  // imu.attitude_tolerance_ms
+  size_t points = cb.build(s.disp, s.R_level_rect).points_level.size();  // warm-up
+  for (auto _ : st) {
+    const auto q = att.at(s.f0.t_ns, tol, tol);
+    if (!q) {
+      st.SkipWithError("no attitude");
+      break;
+    }
+    const Eigen::Matrix3d R = lz::levelFromRect(*q, s.R_cam0_rect);
+    const lz::terrain::PointCloud cloud = cb.build(s.disp, R);
+    points = cloud.points_level.size();
+    benchmark::DoNotOptimize(cloud.points_level.data());
+  }
+  setPixelRate(st, s);
+  st.counters["points"] = static_cast<double>(points);
+}
+
+void BM_GridPlaneFit(benchmark::State& st) {
+  Scene& s = sceneOf(st);
+  const lz::terrain::TerrainGrid grid(lz::terrain::GridConfig{});
+  for (auto _ : st) {
+    const auto g = grid.evaluate(s.cloud);
     const auto v = lz::terrain::evaluateFootprint(g, lz::terrain::FootprintConfig{});
     benchmark::DoNotOptimize(v.worst_slope_deg);
   }
+  const double n = static_cast<double>(s.cloud.points_level.size());
+  st.counters["points"] = n;
+  st.counters["Mpts"] = benchmark::Counter(n * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+  st.SetLabel(s.verdict.safety == lz::terrain::CellSafety::Safe ? "verdict safe" : "verdict " + s.verdict.reason);
 }
-BENCHMARK(BM_CloudAndGrid)->Unit(benchmark::kMillisecond);
+
+void BM_Homography(benchmark::State& st) {
+  Scene& s = sceneOf(st);
+  lz::mono::HomographyCue cue;  // the graph's defaults: least squares, 20 px grid
+  int64_t t_ns = s.f0.t_ns;
+  cue.process(s.l0, t_ns);
+  t_ns += 50'000'000;
+  cue.process(s.l1, t_ns, &s.region);  // warm-up: the first tracking call allocates
+  bool second = false;
+  double tracked = 0;
+  for (auto _ : st) {
+    t_ns += 50'000'000;
+    const auto region =
+        lz::terrain::footprintRegion(s.rect->geometry().K, s.R_level_rect, s.cloud.footprint_median_height_m, 0.6);
+    const auto r = cue.process(second ? s.l1 : s.l0, t_ns, &region);
+    second = !second;
+    benchmark::DoNotOptimize(r.e_px);
+    tracked += r.tracked_fraction;
+  }
+  setPixelRate(st, s);
+  st.counters["tracked"] = st.iterations() > 0 ? tracked / static_cast<double>(st.iterations()) : 0.0;
+  st.counters["points"] = s.mono.grid_points;
+  st.SetLabel(s.mono.region_valid ? "least_squares + footprint region" : "least_squares (region not valid)");
+}
+
+void BM_Fuse(benchmark::State& st) {
+  Scene& s = sceneOf(st);
+  lz::fusion::FusionInput in;
+  in.stereo = &s.verdict;
+  in.mono = &s.mono;
+  in.mono_valid_frames = 10;
+  const lz::fusion::FusionConfig cfg;
+  lz::Decision d = lz::Decision::Unknown;
+  for (auto _ : st) {
+    const lz::fusion::FusedDecision f = lz::fusion::fuse(in, cfg);
+    d = f.decision;
+    benchmark::DoNotOptimize(f.reason.data());
+  }
+  st.SetLabel(d == lz::Decision::Land ? "LAND" : d == lz::Decision::Abort ? "ABORT" : "UNKNOWN");
+}
+
+void resolutions(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"w", "h"});
+  for (const auto& r : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{2208, 1242}}) b->Args({r.first, r.second});
+}
+
+void matcherArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"w", "h", "matcher"});
+  for (const auto& r : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{2208, 1242}}) {
+    for (int m = 0; m < 4; ++m) b->Args({r.first, r.second, m});
+  }
+}
+
+BENCHMARK(BM_Rectify)->Apply(resolutions)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Match)->Apply(matcherArgs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Madgwick)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CloudGravity)->Apply(resolutions)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridPlaneFit)->Apply(resolutions)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Homography)->Apply(resolutions)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fuse)->Apply(resolutions)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

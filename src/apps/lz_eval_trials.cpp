@@ -110,7 +110,7 @@ EvalRun addTrialsCommand(CLI::App& app) {
       "row and seed, success rates fused / stereo alone / mono alone; report.md, trials.csv and PNGs in --out");
   std::vector<std::string> row_names;
   for (const auto& r : pipeline::campaignRows()) row_names.push_back(r.name);
-  cmd->add_option("--graph", o->graph, "graph file (default: built-in); the campaign sets a 2 m -> 1 m descent at 10 fps");
+  cmd->add_option("--graph", o->graph, "graph file (default: built-in); the campaign sets a 2 m -> 1 m descent at 8 fps");
   cmd->add_option("--set", o->sets, "override a graph key after the campaign's settings, e.g. --set sim.rig.width=640 (repeatable)");
   cmd->add_option("--trials", o->trials, "trials (seeds) per row")->capture_default_str();
   cmd->add_option("--rows", o->rows, fmt::format("rows, in order (default all): {}", fmt::join(row_names, ", ")))

@@ -24,6 +24,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("realtime", g.source.realtime, "pace at the recorded rate (false = as fast as possible; cameras are never paced)");
     c.field("rate_scale", g.source.rate_scale, 0.01, 100, "realtime speed factor");
     c.field("max_frames", g.source.max_frames, 0, 100000000, "stop after this many frames (0 = all)");
+    c.field("render_ahead", g.source.render_ahead,
+            "sim: render the whole descent before the run (false = each frame when it is due, so an early stop saves the rest)");
     c.section("camera", [&](ConfigBinder& k) {
       auto& m = g.source.camera;
       k.field("left_id", m.left_id, "left camera: Aravis id (lz-pipeline --list-cameras), serial or IP address");

@@ -34,7 +34,7 @@ std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
     return std::make_unique<capture::SideBySideSource>(s, io::readAnyStereoCalibration(cfg.calibration.path), cfg.file,
                                                        max_frames);
   }
-  return std::make_unique<capture::SimSource>(cfg.sim, max_frames);
+  return std::make_unique<capture::SimSource>(cfg.sim, max_frames, cfg.source.render_ahead);
 }
 
 PipelineRunner::PipelineRunner(const GraphConfig& cfg) : cfg_(cfg) {}

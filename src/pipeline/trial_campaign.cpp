@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "lz/core/error.hpp"
+#include "lz/capture/sim_source.hpp"
 #include "lz/pipeline/runner.hpp"
 
 namespace lz::pipeline {
@@ -27,19 +28,19 @@ const std::vector<CampaignRow>& campaignRows() {
   static const std::vector<CampaignRow> kRows = {
       // Table 1: the monocular trials.
       {"water", "Water", 1, "water", "pond (4 m radius) whose surface ripples under the downwash", {}, 0},
-      {"ground", "Ground", 1, "flat", "flat textured soil", {}, 0},
-      {"roof", "Roof", 1, "flat", "flat roof (flat textured plane, other seeds)", {}, 100},
+      {"ground", "Solid ground/roof", 1, "flat", "flat textured soil or a flat roof", {}, 0},
       {"grass", "Grass", 1, "grass", "grass, blades up to 8 cm, swaying in the downwash", {}, 0},
       {"leaves", "Fallen leaves", 1, "leaves", "fallen leaves on soil, blown away by the downwash", {}, 0},
       {"trees", "Trees", 1, "trees", "tree crowns (top 2.5 m) whose leaves move", {}, 0},
       // Table 3: the stereo trials.
       {"short_grass", "Short grass", 3, "grass", "short grass, blades up to 8 cm (other seeds)", {}, 100},
       {"tarmac", "Tarmac", 3, "tarmac", "metalled road: dark, fine-grained", {}, 0},
+      {"chairs", "Chair", 3, "chairs", "outdoor lounge chairs (seat 0.35 m, backrest to 0.8 m) on a lawn", {}, 0},
       {"box", "Box", 3, "box", "0.3 x 0.4 x 0.3 m box under the drone", {}, 0},
       {"tables", "Tables", 3, "tables", "concrete tables (0.75 m) with benches (0.45 m)", {}, 0},
       {"concrete", "Concrete", 3, "flat", "flat concrete (flat textured plane, other seeds)", {}, 200},
       {"steps", "Steps", 3, "steps", "concrete staircase, 17 cm rise, 30 cm tread", {}, 0},
-      {"stones", "Stones", 3, "stones", "elliptical stones, 0.3 m major axis", {}, 0},
+      {"stones", "Stones", 3, "stones", "large elliptical stones (0.3 m major axis, 13-19 cm high), a heap under the drone", {}, 0},
       {"tall_grass", "Tall grass", 3, "tall_grass", "tall grass, blades up to 30 cm", {}, 0},
       {"textureless", "Textureless", 3, "textureless", "uniformly coloured court (12 m square): cannot be vouched for",
        {"sim.scene.textureless_half_m=6"}, 0},
@@ -90,7 +91,7 @@ const char* modeTitle(TrialMode m) {
 
 const std::vector<std::string>& campaignDescentSets() {
   static const std::vector<std::string> kSets = {"runtime.deterministic=true",
-                                                 "sim.fps=10",
+                                                 "sim.fps=8",
                                                  "sim.trajectory.start_alt_m=2",
                                                  "sim.trajectory.end_alt_m=1",
                                                  "sim.trajectory.hover_start_s=0.3",
@@ -156,19 +157,39 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
     sets.push_back("outputs.overlay_dir=" + overlay_dir.string());
     sets.push_back("outputs.overlay_every=1");
   }
+  // Frames are rendered as they are due, so a descent that every mode has already stopped ends
+  // there (the snapshot trial runs to the end: its plot shows the whole descent).
+  if (!snapshot) sets.push_back("source.render_ahead=false");
   const auto t0 = std::chrono::steady_clock::now();
   const GraphConfig cfg = loadConfig(o.graph_file, sets);
   std::vector<DecisionRecord> decisions;
-  {
-    auto src = makeSource(cfg);
-    PipelineRunner runner(cfg);
-    runner.run(*src, [&](const DecisionRecord& d) { decisions.push_back(d); }, nullptr);
-  }
-  for (const TrialMode m : campaignModes()) {
+  auto rulesFor = [&](TrialMode m) {
     TrialRules rules = o.rules;
     rules.mode = m;
-    t.outcomes.push_back(evaluateTrial(decisions, rules));
+    return rules;
+  };
+  FrameTruth truth_last;
+  bool have_truth_last = false;
+  {
+    auto src = makeSource(cfg);
+    auto* sim_src = dynamic_cast<capture::SimSource*>(src.get());
+    PipelineRunner runner(cfg);
+    runner.run(*src, [&](const DecisionRecord& d) {
+      decisions.push_back(d);
+      if (snapshot || !sim_src) return;
+      const bool all_stopped = std::all_of(campaignModes().begin(), campaignModes().end(), [&](TrialMode m) {
+        return !evaluateTrial(decisions, rulesFor(m)).landed;
+      });
+      if (all_stopped) src->requestStop();
+    }, nullptr);
+    // Success is judged against the truth where the descent would have touched down.
+    if (sim_src && sim_src->frameCount() > 0) {
+      truth_last = sim_src->simulator().frameTruth(sim_src->frameCount() - 1);
+      have_truth_last = true;
+    }
   }
+  for (const TrialMode m : campaignModes()) t.outcomes.push_back(evaluateTrial(decisions, rulesFor(m)));
+  t.frames_run = decisions.size();
   for (const auto& d : decisions) {
     if (d.seq < 0) continue;
     TrialSample s;
@@ -178,7 +199,10 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
     s.slope_deg = d.slope_deg;
     t.samples.push_back(s);
   }
-  if (!decisions.empty()) {
+  if (have_truth_last) {
+    t.truth_safe_last = truth_last.footprint_safe;
+    t.truth_textured_last = truth_last.textured;
+  } else if (!decisions.empty()) {
     t.truth_safe_last = decisions.back().truth.footprint_safe;
     t.truth_textured_last = decisions.back().truth.textured;
   }

@@ -137,7 +137,7 @@ struct GridWalk {
 const std::vector<std::string>& sceneTypes() {
   static const std::vector<std::string> kTypes = {"flat",   "slope",  "steps", "box",   "textureless",
                                                   "grass",  "tall_grass", "tarmac", "stones", "tables",
-                                                  "water",  "leaves", "trees"};
+                                                  "chairs", "water",  "leaves", "trees"};
   return kTypes;
 }
 
@@ -266,6 +266,39 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
       boxes_.push_back({x0, x1, oy + 0.6, oy + 0.9, g0 + 0.45});
       boxes_.push_back({x0, x1, oy - 0.9, oy - 0.6, g0 + 0.45});
     }
+  } else if (type == "chairs") {
+    // Outdoor lounge chairs on a lawn (the paper's Table 3 "Chair" row): each a 0.6 x 1.2 m seat at
+    // 0.35 m and a backrest reclined over 0.5 m, rising from 0.45 to 0.85 m in four steps (a height
+    // field has no overhangs: the legs and the gap under the seat are solid). One chair under the
+    // drone (offset and turned by the seed), two beside it. Boxes are axis-aligned, so a chair is
+    // either along x or along y.
+    const double ox = uniformFromSeed(cfg_.seed, 11, -0.25, 0.25), oy = uniformFromSeed(cfg_.seed, 12, -0.25, 0.25);
+    const bool along_y = uniformFromSeed(cfg_.seed, 13, 0.0, 1.0) < 0.5;
+    auto chair = [&](double cx, double cy, bool flip) {
+      // In chair coordinates: a = along the chair (seat from -0.85 to 0.35, backrest 0.35..0.85),
+      // b = across it; flip puts the backrest at the other end.
+      auto add = [&](double a0, double a1, double top) {
+        if (flip) {  // mirror: [a0, a1] -> [-a1, -a0]
+          const double m0 = -a1, m1 = -a0;
+          a0 = m0;
+          a1 = m1;
+        }
+        const double b0 = -0.3, b1 = 0.3;
+        if (along_y) boxes_.push_back({cx + b0, cx + b1, cy + a0, cy + a1, g0 + top});
+        else boxes_.push_back({cx + a0, cx + a1, cy + b0, cy + b1, g0 + top});
+      };
+      add(-0.85, 0.35, 0.35);
+      for (int k = 0; k < 4; ++k) add(0.35 + 0.125 * k, 0.35 + 0.125 * (k + 1), 0.45 + 0.4 * (k + 0.5) / 4.0);
+    };
+    chair(ox, oy, uniformFromSeed(cfg_.seed, 14, 0.0, 1.0) < 0.5);
+    const double side = along_y ? 1.0 : 0.0;  // neighbours stand beside the chair, across its length
+    chair(ox + 1.0 * side, oy + 1.0 * (1 - side), false);
+    chair(ox - 1.0 * side, oy - 1.0 * (1 - side), true);
+    // Lawn: mid grey, more fine detail than soil, little large-scale variation.
+    tex_mean_ = 0.42;
+    tex_amp_ = 0.16;
+    w_macro_ = 0.3;
+    w_fine_ = 1.1;
   } else if (type == "stones") {
     require(cfg_.stone_count >= 1 && cfg_.stone_count <= 10000, "stone_count", "1..10000 stones");
     require(cfg_.stone_major_m > 0.01 && cfg_.stone_major_m < 5, "stone_major_m", "a major axis in (0.01, 5) m");
@@ -398,8 +431,9 @@ double HeightField::reliefHeight(double x, double y) const {
 }
 
 void HeightField::placeStones() {
-  // Elliptical stones, major axis stone_major_m: minor 55..85 % of it, cap height 60..100 % of the
-  // semi-major axis with a fifth of it buried. One lies near the origin; the rest are spread without
+  // Large elliptical stones, major axis stone_major_m: minor 55..85 % of it, vertical semi-axis
+  // 100..140 % of the semi-major axis with 10 % of it buried (caps of 13.5..19 cm for 0.3 m stones).
+  // Six lie within 0.4 m of the origin (a heap under the drone); the rest are spread, all without
   // overlaps (bounded tries, so a crowded area just gets fewer stones).
   uint64_t k = 100;
   auto uni = [&](double lo, double hi) { return uniformFromSeed(cfg_.seed, k++, lo, hi); };
@@ -408,20 +442,32 @@ void HeightField::placeStones() {
     StonePrimitive st{};
     st.a = 0.5 * cfg_.stone_major_m;
     st.b = st.a * uni(0.55, 0.85);
-    st.c = st.a * uni(0.6, 1.0);
+    st.c = st.a * uni(1.0, 1.4);
     st.yaw_rad = uni(-kPi, kPi);
     st.cos_yaw = std::cos(st.yaw_rad);
     st.sin_yaw = std::sin(st.yaw_rad);
-    const double r = stones_.empty() ? 0.15 : half;
+    // The heap: the first kHeap stones within +-0.45 m (or until its tries run out).
+    constexpr size_t kHeap = 6;
+    const bool heap = stones_.size() < kHeap && tries < 400;
+    const double r = heap ? std::min(0.4, half) : half;
     st.cx = uni(-r, r);
     st.cy = uni(-r, r);
-    st.cz = cfg_.ground_z_m - 0.2 * st.c;
+    st.cz = cfg_.ground_z_m - 0.1 * st.c;
     st.bound_r = st.a;
+    // Spread stones keep their bounding circles 2 cm apart; in the heap, stones may touch (centres
+    // at least the two minor semi-axes apart), as in a real heap.
     bool overlaps = false;
     for (const StonePrimitive& o : stones_) {
-      overlaps = overlaps || std::hypot(o.cx - st.cx, o.cy - st.cy) < o.a + st.a + 0.02;
+      const double gap = heap ? o.b + st.b : o.a + st.a + 0.02;
+      overlaps = overlaps || std::hypot(o.cx - st.cx, o.cy - st.cy) < gap;
     }
     if (!overlaps) stones_.push_back(st);
+  }
+  stones_z_lo_ = kInf;
+  stones_z_hi_ = -kInf;
+  for (const StonePrimitive& st : stones_) {
+    stones_z_lo_ = std::min(stones_z_lo_, st.cz - st.c);
+    stones_z_hi_ = std::max(stones_z_hi_, st.cz + st.c);
   }
 }
 
@@ -495,18 +541,28 @@ void HeightField::placeLeaves() {
 }
 
 void HeightField::buildRelief(double blade_height_m) {
-  // Grass: a periodic height grid at 3 mm (6.1 m period), fractal with most of its energy at the
+  // Grass: a periodic height grid at 6 mm (6.1 m period), fractal with most of its energy at the
   // finest octaves so that blades are a few texels wide; h = H * clamp(0.5 + 0.25 n, 0, 1), i.e. RMS
-  // about H / 4 above a mean of H / 2.
-  relief_n_ = 2048;
-  relief_texel_m_ = 0.003;
+  // about H / 4 above a mean of H / 2. (3 mm texels cost twice the ray steps for detail that a
+  // 1280x720 camera at 1-2 m resolves only barely: 1.4-2.9 mm a pixel.)
+  relief_n_ = 1024;
+  relief_texel_m_ = 0.006;
   relief_inv_texel_ = 1.0 / relief_texel_m_;
   relief_.assign(static_cast<size_t>(relief_n_) * static_cast<size_t>(relief_n_), 0.0f);
-  synthTile(relief_n_, 32, {0.3, 0.3, 0.4, 0.6, 0.8, 1.0, 1.0}, splitmix64(cfg_.seed ^ 0x6A55ULL), relief_.data());
+  synthTile(relief_n_, 16, {0.3, 0.3, 0.4, 0.6, 0.8, 1.0, 1.0}, splitmix64(cfg_.seed ^ 0x6A55ULL), relief_.data());
   relief_max_ = 0;
   for (float& h : relief_) {
     h = static_cast<float>(blade_height_m * std::clamp(0.5 + 0.25 * static_cast<double>(h), 0.0, 1.0));
     relief_max_ = std::max(relief_max_, static_cast<double>(h));
+  }
+  // Cell maxima: cell (i, j) is the bilinear patch between texels i..i+1 and j..j+1, which never
+  // exceeds its highest corner; one load rejects a cell the ray passes above.
+  relief_cell_max_.resize(relief_.size());
+  for (int j = 0; j < relief_n_; ++j) {
+    for (int i = 0; i < relief_n_; ++i) {
+      relief_cell_max_[static_cast<size_t>(j) * static_cast<size_t>(relief_n_) + static_cast<size_t>(i)] =
+          std::max({reliefAt(i, j), reliefAt(i + 1, j), reliefAt(i, j + 1), reliefAt(i + 1, j + 1)});
+    }
   }
   // Block maxima for empty-space skipping: block (bi, bj) covers cells bi*B .. bi*B+B-1, whose
   // bilinear surface never exceeds its corners, texels bi*B .. bi*B+B (inclusive, wrapped).
@@ -556,18 +612,23 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
   GridWalk w(o, d, t, s);
   const int &i = w.i, &j = w.j;
   const double a1 = d.x() * inv, b1 = d.y() * inv;
+  const unsigned mask = static_cast<unsigned>(relief_n_ - 1), n = static_cast<unsigned>(relief_n_);
+  double g_t = G0 + G1 * t;  // the ray's height above the ground plane at t
   for (int guard = 0; guard < 4000000 && t <= t_hi; ++guard) {
     const double t_exit = std::min(w.exit(), t_hi);
-    const double len = t_exit - t;
-    const double h00 = reliefAt(i, j), h10 = reliefAt(i + 1, j), h01 = reliefAt(i, j + 1), h11 = reliefAt(i + 1, j + 1);
+    const double g_exit = G0 + G1 * t_exit;
     // The bilinear patch never exceeds its highest corner, and the ray's height above the ground is
     // linear: if it stays above that corner across the cell, there is no hit here.
-    if (std::min(G0 + G1 * t, G0 + G1 * t_exit) > std::max({h00, h10, h01, h11})) {
+    if (std::min(g_t, g_exit) >
+        static_cast<double>(relief_cell_max_[(static_cast<unsigned>(j) & mask) * n + (static_cast<unsigned>(i) & mask)])) {
       if (t_exit >= t_hi) break;
       t = t_exit;
+      g_t = g_exit;
       w.step();
       continue;
     }
+    const double len = t_exit - t;
+    const double h00 = reliefAt(i, j), h10 = reliefAt(i + 1, j), h01 = reliefAt(i, j + 1), h11 = reliefAt(i + 1, j + 1);
     const double dx = h10 - h00, dy = h01 - h00, e = h00 - h10 - h01 + h11;
     const double a0 = (o.x() + t * d.x()) * inv - i, b0 = (o.y() + t * d.y()) * inv - j;
     // f(q) = G(t + q) - h(t + q) = c0 + c1 q + c2 q^2 for q in [0, len].
@@ -616,6 +677,7 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
     }
     if (t_exit >= t_hi) break;
     t = t_exit;
+    g_t = g_exit;
     w.step();
   }
   return false;
@@ -623,7 +685,29 @@ bool HeightField::intersectReliefCells(const Eigen::Vector3d& o, const Eigen::Ve
 
 void HeightField::intersectStones(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double& best_t,
                                   Eigen::Vector3d& normal) const {
+  // Every stone lies in the slab stones_z_lo_..stones_z_hi_: the ray crosses it along one x-y
+  // segment, and a stone whose bounding circle misses that segment cannot be hit.
+  double ta = 0, tb = best_t;
+  if (d.z() != 0) {
+    ta = (stones_z_hi_ - o.z()) / d.z();
+    tb = (stones_z_lo_ - o.z()) / d.z();
+    if (ta > tb) std::swap(ta, tb);
+    ta = std::max(ta, 0.0);
+    tb = std::min(tb, best_t);
+  } else if (o.z() < stones_z_lo_ || o.z() > stones_z_hi_) {
+    return;
+  }
+  if (!(tb >= ta)) return;
+  const double sx = o.x() + ta * d.x(), sy = o.y() + ta * d.y();
+  const double ex = (tb - ta) * d.x(), ey = (tb - ta) * d.y();
+  const double seg2 = ex * ex + ey * ey;
   for (const StonePrimitive& st : stones_) {
+    {
+      const double px = st.cx - sx, py = st.cy - sy;
+      const double u = seg2 > 0 ? std::clamp((px * ex + py * ey) / seg2, 0.0, 1.0) : 0.0;
+      const double qx = px - u * ex, qy = py - u * ey;
+      if (qx * qx + qy * qy > st.bound_r * st.bound_r) continue;
+    }
     const Eigen::Vector3d q = o - Eigen::Vector3d(st.cx, st.cy, st.cz);
     // Into the stone's frame, scaled to the unit sphere.
     const Eigen::Vector3d O((st.cos_yaw * q.x() + st.sin_yaw * q.y()) / st.a,

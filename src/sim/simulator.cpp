@@ -92,6 +92,11 @@ SimFrame Simulator::renderFrame(size_t i, const SurfaceState& surface) const {
   return f;
 }
 
+FrameTruth Simulator::frameTruth(size_t i) const {
+  if (i >= frameCount()) throw std::out_of_range("Simulator::frameTruth: frame index out of range");
+  return footprintTruth(world_, traj_.pose(static_cast<double>(frameTimeNs(i)) * 1e-9), cfg_.footprint);
+}
+
 std::vector<SimFrame> Simulator::renderAll() const {
   std::vector<SimFrame> frames(frameCount());
   tbb::parallel_for(size_t{0}, frames.size(), [&](size_t i) { frames[i] = renderFrame(i); });

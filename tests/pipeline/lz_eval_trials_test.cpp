@@ -1,6 +1,7 @@
 // Runs the real `lz-eval trials` (the paper's landing-trial campaign) as a CI smoke version: two
-// trials per row on two fast rows, a shorter descent at half resolution. Checks the report, the CSV
-// and the PNGs, that the results do not depend on --jobs, and the exit code for bad input.
+// trials per row, a shorter descent at half resolution, on every row and (for --jobs independence)
+// on two fast rows with one job and two. Checks the report, the CSV and the PNGs, and the exit code
+// for bad input.
 // Plus unit checks of the campaign library on a hand-made result.
 #include <gtest/gtest.h>
 
@@ -71,7 +72,7 @@ TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
   // Report: one table per mode in the paper's layout, the summary, the pictures referenced.
   const std::string md = readFile(a / "report.md");
   for (const std::string s : {"## Fused (stereo + monocular)", "## Stereo cue alone", "## Monocular cue alone",
-                              "| Surface | Table | Trials | Success rate |", "| Ground | 1 | 2 |", "| Box | 3 | 2 |",
+                              "| Surface | Table | Trials | Success rate |", "| Solid ground/roof | 1 | 2 |", "| Box | 3 | 2 |",
                               "false LAND", "(ground_overlay.png)", "(ground_plot.png)", "(box_overlay.png)",
                               "(box_plot.png)", "--trials 2 --rows ground,box"}) {
     EXPECT_NE(md.find(s), std::string::npos) << "report.md lacks '" << s << "':\n" << md;
@@ -109,6 +110,39 @@ TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
   EXPECT_EQ(tables(md), tables(md_b)) << "report depends on --jobs";
 }
 
+// The CI smoke version: every row, two trials each, at half resolution on a shorter descent.
+// At half resolution grass blades alias (stereo may not vouch for grass), so success rates are not
+// asserted here; what must hold at any resolution: no false LAND in fused mode, every row reported
+// with its pictures, three modes per trial.
+TEST(LzEvalTrials, SmokeAllRowsTwoTrialsNoFusedFalseLand) {
+  TempDir tmp("lz_eval_trials_all");
+  const auto dir = tmp.path / "all";
+  std::string out;
+  ASSERT_EQ(runCommand(binary("lz-eval") + " trials --trials 2 --jobs 2 --out " + dir.string() + kSmokeSets, out), 0)
+      << out;
+  const size_t n_rows = lz::pipeline::campaignRows().size();
+  EXPECT_NE(out.find("lz-eval trials: " + std::to_string(2 * n_rows) + "/" + std::to_string(2 * n_rows)),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("false LANDs: fused 0,"), std::string::npos) << out;
+  const std::string md = readFile(dir / "report.md");
+  const auto csv = lines(readFile(dir / "trials.csv"));
+  ASSERT_EQ(csv.size(), 1 + n_rows * 2 * 3) << "a line per row, trial and mode";
+  for (const auto& row : lz::pipeline::campaignRows()) {
+    EXPECT_NE(md.find("| " + row.surface + " | " + std::to_string(row.paper_table) + " | 2 |"), std::string::npos)
+        << row.name << " is missing from report.md";
+    for (const std::string kind : {"_overlay.png", "_plot.png"}) {
+      EXPECT_NE(md.find("(" + row.name + kind + ")"), std::string::npos) << row.name << kind << " is not referenced";
+      expectNonTrivialPng(dir / (row.name + kind));
+    }
+  }
+  for (const auto& l : csv) {
+    if (l.find(",fused,LAND,") != std::string::npos) {
+      EXPECT_NE(l.find(",LAND,1,land,"), std::string::npos) << "a fused LAND where the truth says stop: " << l;
+    }
+  }
+}
+
 TEST(LzEvalTrials, BadInputExitsTwoNamingTheOption) {
   std::string out;
   EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground,nope --trials 1 --out /tmp/lz_never", out), 2) << out;
@@ -135,15 +169,15 @@ TEST(LzEvalTrialsLib, RowsCoverBothTablesWithUniqueNames) {
     t1 += r.paper_table == 1;
     t3 += r.paper_table == 3;
   }
-  EXPECT_EQ(t1, 6);
-  EXPECT_EQ(t3, 9);
-  for (const std::string s : {"water", "flat", "grass", "leaves", "trees", "tarmac", "box", "tables", "steps", "stones",
-                              "tall_grass", "textureless"}) {
+  EXPECT_EQ(t1, 5);   // the paper's Table 1: water, solid ground/roof, grass, fallen leaves, trees
+  EXPECT_EQ(t3, 10);  // Table 3: short grass, tarmac, chair, box, tables, concrete, steps, stones, tall grass, textureless
+  for (const std::string s : {"water", "flat", "grass", "leaves", "trees", "tarmac", "chairs", "box", "tables", "steps",
+                              "stones", "tall_grass", "textureless"}) {
     EXPECT_TRUE(scenes.count(s)) << s;
   }
   EXPECT_THROW(lz::pipeline::selectCampaignRows({"box", "box"}), lz::InputError);
   try {
-    lz::pipeline::selectCampaignRows({"chair"});
+    lz::pipeline::selectCampaignRows({"lava"});
     FAIL();
   } catch (const lz::InputError& e) {
     EXPECT_EQ(e.field(), "--rows");

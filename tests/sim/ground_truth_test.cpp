@@ -85,13 +85,27 @@ TEST(FootprintTruth, ShortGrassIsSafeTallGrassAndTablesAreNotStonesAreRough) {
   const FrameTruth t = footprintTruth(tall, above(tall, 0.3, 0.1, 2.0), FootprintSpec{});
   EXPECT_GT(t.max_roughness_m, 0.05);
   EXPECT_EQ(t.footprint_safe, 0) << "roughness " << t.max_roughness_m;
-  // A lone 0.3 m stone under the drone roughens its cell (measured: 6.1 deg, 2.8 cm), but stays
-  // within the paper's slope and roughness limits: the truth follows those limits.
-  const FrameTruth s = footprintTruth(stones, above(stones, 0.0, 0.0, 2.0), FootprintSpec{});
-  EXPECT_GT(s.max_roughness_m, 0.015) << "slope " << s.max_slope_deg;
-  EXPECT_GT(s.max_slope_deg, 2.0);
   const FrameTruth tb = footprintTruth(tables, above(tables, 0.0, 0.0, 2.0), FootprintSpec{});
   EXPECT_EQ(tb.footprint_safe, 0);
+}
+
+TEST(FootprintTruth, LargeStonesAndLoungeChairsUnderTheDroneAreUnsafe) {
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    for (const char* type : {"stones", "chairs"}) {
+      SceneConfig c;
+      c.type = type;
+      c.seed = seed;
+      const HeightField w(c);
+      const FrameTruth t = footprintTruth(w, above(w, 0.0, 0.0, 1.0), FootprintSpec{});
+      EXPECT_EQ(t.footprint_safe, 0) << type << " seed " << seed << ": slope " << t.max_slope_deg << " deg, roughness "
+                                     << t.max_roughness_m << " m";
+    }
+  }
+  // Far from the chairs, the lawn is safe.
+  SceneConfig c;
+  c.type = "chairs";
+  const HeightField w(c);
+  EXPECT_EQ(footprintTruth(w, above(w, 4.0, 4.0, 1.0), FootprintSpec{}).footprint_safe, 1);
 }
 
 TEST(FootprintTruth, TexturelessPatch) {

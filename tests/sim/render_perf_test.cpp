@@ -69,6 +69,6 @@ TEST_P(RenderPerf, TimesA1280x720Pair) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, RenderPerf,
-                         ::testing::Values("flat", "steps", "water", "leaves", "trees"));
+                         ::testing::Values("flat", "steps", "water", "leaves", "trees", "grass", "tall_grass", "stones", "tables"));
 
 }  // namespace

@@ -232,7 +232,7 @@ TEST_P(CurvedSurfacesAgreeWithHeight, RandomRays) {
     EXPECT_NEAR(hit.point.z(), w.height(hit.point.x(), hit.point.y()), 1e-7) << "ray " << i;
     EXPECT_LE(hit.normal.dot(d), 1e-9) << "ray " << i;  // a front face
     // The normal is the height field's: finite differences of height() across the hit.
-    const double e = 1e-8, x = hit.point.x(), y = hit.point.y();  // well inside a 3 mm relief cell
+    const double e = 1e-8, x = hit.point.x(), y = hit.point.y();  // well inside a 6 mm relief cell
     const double gx = (w.height(x + e, y) - w.height(x - e, y)) / (2 * e);
     const double gy = (w.height(x, y + e) - w.height(x, y - e)) / (2 * e);
     if (std::abs(gx) < 50 && std::abs(gy) < 50) {  // away from a cell edge or a stone's rim
@@ -241,7 +241,19 @@ TEST_P(CurvedSurfacesAgreeWithHeight, RandomRays) {
     }
     above_ground += hit.point.z() > 0.25 + 1e-3;
     if (i % 6 == 0) {
-      EXPECT_NEAR(hit.t, marchRay(w, o, d, 2e-4), 1e-6) << "ray " << i;
+      const double t_march = marchRay(w, o, d, 2e-4);
+      if (hit.t < t_march - 1e-6) {
+        // The march can step over a blade tip the ray only grazes: look again, 1000x finer, just
+        // before the exact hit; the ray must be above the surface there and below it at the hit.
+        bool below_before = false;
+        for (double t = std::max(0.0, hit.t - 0.02); t < hit.t - 1e-6; t += 2e-7) {
+          const Eigen::Vector3d p = o + t * d;
+          below_before = below_before || p.z() <= w.height(p.x(), p.y());
+        }
+        EXPECT_FALSE(below_before) << "ray " << i << ": the surface is crossed before the reported hit";
+      } else {
+        EXPECT_NEAR(hit.t, t_march, 1e-6) << "ray " << i;
+      }
     }
   }
   EXPECT_GT(above_ground, 40) << "the rays should hit the stones or blades, not only the ground";
@@ -264,25 +276,46 @@ TEST(Scene, StonesAreEllipticalCapsOfTheConfiguredSize) {
   const HeightField w(c);
   ASSERT_EQ(w.stones().size(), 30u);
   const auto& first = w.stones().front();
-  EXPECT_LT(std::hypot(first.cx, first.cy), 0.25) << "one stone lies under the origin";
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_LT(std::hypot(w.stones()[i].cx, w.stones()[i].cy), 0.65) << "a heap of six lies under the origin";
+  }
   for (const auto& st : w.stones()) {
     EXPECT_NEAR(2 * st.a, 0.3, 1e-12);
     EXPECT_LT(st.b, st.a);
-    // The top of the cap: above the ground, at most the semi-major axis high.
+    // The top of the cap: large stones, 0.9 of the vertical semi-axis (1.0..1.4 a) above the ground.
     const double top = w.height(st.cx, st.cy) - 0.25;
-    EXPECT_GT(top, 0.05);
-    EXPECT_LE(top, st.a);
+    EXPECT_GT(top, 0.9 * 1.0 * st.a - 1e-9);
+    EXPECT_LE(top, 0.9 * 1.4 * st.a + 1e-9);
     // Just outside the footprint along the major axis: the ground.
     EXPECT_NEAR(w.height(st.cx + 1.02 * st.a * st.cos_yaw, st.cy + 1.02 * st.a * st.sin_yaw), 0.25, 1e-12);
   }
+  // Stones in the heap (the first six) may touch; the spread ones keep their bounding circles apart.
   for (size_t i = 0; i < w.stones().size(); ++i)
     for (size_t j = i + 1; j < w.stones().size(); ++j)
       EXPECT_GT(std::hypot(w.stones()[i].cx - w.stones()[j].cx, w.stones()[i].cy - w.stones()[j].cy),
-                w.stones()[i].a + w.stones()[j].a);
+                j < 6 ? w.stones()[i].b + w.stones()[j].b : w.stones()[i].a + w.stones()[j].a);
   c.seed = 6;
   EXPECT_NE(HeightField(c).stones().front().cx, first.cx) << "placement follows the seed";
   c.slope_deg = 5;
   EXPECT_THROW(HeightField{c}, lz::InputError);
+}
+
+TEST(Scene, LoungeChairsStandOnTheLawnUnderTheDrone) {
+  SceneConfig c = scene("chairs");
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    c.seed = seed;
+    const HeightField w(c);
+    ASSERT_EQ(w.boxes().size(), 15u) << "three chairs of a seat and four backrest steps";
+    // A chair is under the drone: its seat (0.35 m) or its backrest (up to 0.8 m).
+    double top_near = 0, top_max = 0;
+    for (double x = -0.3; x <= 0.3; x += 0.02)
+      for (double y = -0.3; y <= 0.3; y += 0.02) top_near = std::max(top_near, w.height(x, y) - c.ground_z_m);
+    for (const auto& b : w.boxes()) top_max = std::max(top_max, b.top_z - c.ground_z_m);
+    EXPECT_GE(top_near, 0.35 - 1e-9) << "seed " << seed;
+    EXPECT_LE(top_near, 0.8 + 1e-9) << "seed " << seed;
+    EXPECT_NEAR(top_max, 0.8, 1e-9);
+    EXPECT_DOUBLE_EQ(w.height(4.0, 4.0), c.ground_z_m) << "lawn away from the chairs";
+  }
 }
 
 TEST(Scene, GrassBladesReachTheirHeightAndTallGrassIsTaller) {

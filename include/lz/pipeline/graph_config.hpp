@@ -28,6 +28,7 @@ struct SourceConfig {
   bool realtime = true;          ///< pace frames at their recorded rate; false = as fast as possible
   double rate_scale = 1.0;       ///< realtime playback speed factor (2 = twice as fast)
   int max_frames = 0;            ///< stop after this many frames (0 = all)
+  bool render_ahead = true;      ///< sim: render the whole descent before the run (false = each frame when it is due)
   capture::CameraSettings camera;     ///< source.camera.*: aravis
   capture::SideBySideSettings uvc;    ///< source.uvc.*: side_by_side
 };

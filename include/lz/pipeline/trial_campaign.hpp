@@ -75,6 +75,7 @@ struct TrialRun {
   std::vector<TrialOutcome> outcomes;   ///< per campaignModes()
   std::vector<TrialSample> samples;     ///< per frame decision, in order
   double wall_s = 0;                    ///< this descent's wall time (not deterministic)
+  size_t frames_run = 0;                ///< decisions made (fewer than the descent's frames when every mode stopped early)
   cv::Mat snapshot;                     ///< overlay at or just before the fused stop (first trial of a row; empty = none)
   int64_t snapshot_seq = -1;
   bool success(size_t mode) const { return outcomes.at(mode).landed == expect_land; }

@@ -1,7 +1,7 @@
 #pragma once
 // A procedurally textured height field made of analytic primitives, ray-cast exactly.
 // height(x, y) = max over primitives; primitives are solids extruded downward: a ground plane,
-// axis-aligned boxes (steps, box, tables), half-ellipsoid domes (stones) and a bilinear relief layer
+// axis-aligned boxes (steps, box, tables, chairs), half-ellipsoid domes (stones) and a bilinear relief layer
 // on the ground (grass blades), tree crowns (the upper half of an ellipsoid raised above the ground,
 // extruded vertically down to it: a cap plus a vertical wall below the equator). Units: metres, world
 // frame (z up). Thread-safe after construction.
@@ -17,8 +17,8 @@
 namespace lz::sim {
 
 struct SceneConfig {
-  /// flat | slope | steps | box | textureless | grass | tall_grass | tarmac | stones | tables | water |
-  /// leaves | trees
+  /// flat | slope | steps | box | textureless | grass | tall_grass | tarmac | stones | tables | chairs |
+  /// water | leaves | trees
   std::string type = "flat";
   double slope_deg = 0.0;           ///< ground slope (flat/slope), rising along +world x
   double ground_z_m = 0.0;          ///< ground height at the world origin
@@ -188,6 +188,7 @@ class HeightField {
   double fine_lod_offset_ = 0;               // lod(fine) - lod(coarse)
   bool is_textureless_ = false;
   std::vector<StonePrimitive> stones_;
+  double stones_z_lo_ = 0, stones_z_hi_ = 0;  // the slab all stones lie in (for a quick reject)
   std::vector<CrownPrimitive> crowns_;
   Motion motion_ = Motion::None;
   double sway_m_ = 0;                        // grass: wind sway amplitude at the blade tips
@@ -199,6 +200,7 @@ class HeightField {
   // Relief: heights (metres above ground) on a periodic grid of relief_texel_m, bilinear in between.
   std::vector<float> relief_;
   static constexpr int kReliefBlock = 8;  // cells per side of a block for empty-space skipping
+  std::vector<float> relief_cell_max_;    // per cell: highest of its four corners (same layout as relief_)
   std::vector<float> relief_block_max_;   // per block: highest corner height (for skipping)
   int relief_n_ = 0;                 // grid side (power of two)
   double relief_texel_m_ = 0, relief_inv_texel_ = 0, relief_max_ = 0;

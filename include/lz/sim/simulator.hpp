@@ -49,6 +49,8 @@ class Simulator {
   SimFrame renderFrame(size_t i) const;
   /// Frame i (pose, noise, truth) with the surfaces at a given instant instead.
   SimFrame renderFrame(size_t i, const SurfaceState& surface) const;
+  /// Frame i's ground truth alone (no rendering): the same as renderFrame(i).truth.
+  FrameTruth frameTruth(size_t i) const;
   /// The surface instant of frame i: its time, the rotor centre (cam0 x-y), the altitude above the
   /// surface below it and the downwash exposure integrated along the trajectory up to it.
   SurfaceState surfaceState(size_t i) const;
