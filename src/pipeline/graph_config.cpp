@@ -94,6 +94,12 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("band_below_m", g.matcher.band.below_m, 0, 100, "band covers ground this far below the hint");
     c.field("band_margin_px", g.matcher.band.margin_px, 0, 256, "extra disparities at both band ends");
     c.field("band_hint_scale", g.matcher.band_hint_scale, 0.01, 100, "test hook: multiply the band's altitude hint");
+    c.field("region", g.matcher.region.enabled,
+            "match the footprint region (last height, this attitude) at full resolution and the whole image coarse");
+    c.field("region_margin_m", g.matcher.region.margin_m, 0, 10, "region: footprint half side plus this (m)");
+    c.field("region_coarse_scale", g.matcher.region.coarse_scale, 2, 4, "region: the rest at 1/this resolution (2 or 4)");
+    c.field("region_max_share", g.matcher.region.max_region_share, 0.01, 1,
+            "region: match the whole image at full resolution when the region covers more of it than this");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
   });
   b.section("imu", [&](ConfigBinder& c) {
@@ -113,6 +119,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("max_roughness_m", f.max_roughness_m, 0, 10, "rougher cells are unsafe");
     c.field("min_points_per_cell", f.min_points_per_cell, 3, 100000000, "fewer points => unknown");
     c.field("min_coverage", f.min_coverage, 0, 1, "valid/expected points below this => unknown");
+    c.field("max_edge_gap_m", f.max_edge_gap_m, 0, 10,
+            "a cell not seen this close to one of its edges (an occluded strip) => unknown; at least 3 sample spacings");
   });
   b.section("mono", [&](ConfigBinder& c) {
     auto& m = g.mono;
@@ -202,6 +210,12 @@ void finalizeGraphConfig(GraphConfig& g) {
   }
   if (g.matcher.matcher.block_size % 2 == 0) {
     throw InputError(f, "matcher.block_size", fmt::format("expected an odd number, got {}", g.matcher.matcher.block_size));
+  }
+  if (g.matcher.region.coarse_scale != 2 && g.matcher.region.coarse_scale != 4) {
+    throw InputError(f, "matcher.region_coarse_scale", fmt::format("expected 2 or 4, got {}", g.matcher.region.coarse_scale));
+  }
+  if (g.matcher.region.enabled && g.matcher.band.enabled) {
+    throw InputError(f, "matcher.region", "expected matcher.band off when matcher.region is on (one or the other)");
   }
   if (g.grid.grid.cells_per_side % 2 != 0) {
     throw InputError(f, "grid.cells_per_side", "expected an even number (the footprint is centred on a cell corner)");

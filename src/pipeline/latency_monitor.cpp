@@ -123,6 +123,10 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       imu_samples.load(), imu_dropped.load());
   out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range\n", band_frames.load(),
                      band_fallbacks.load());
+  if (const uint64_t n = region_frames.load()) {
+    out += fmt::format("region matching: {} frames with the footprint region at full resolution (mean {:.0f}% of the image), the rest coarse\n",
+                       n, 1e-4 * static_cast<double>(region_share_ppm.load()) / static_cast<double>(n));
+  }
   return out;
 }
 

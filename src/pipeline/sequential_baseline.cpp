@@ -42,8 +42,10 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
         const stereo::Disparity d = matcher->compute(l, r);
         in.attitude_ok = madgwick.initialized();
         if (in.attitude_ok) {
-          const terrain::PointCloud pc = cloud.build(d, levelFromRect(madgwick.q_world_body(), R_cam0_rect));
-          verdict = terrain::evaluateFootprint(grid.evaluate(pc), cfg.footprint);
+          const Eigen::Matrix3d R_level_rect = levelFromRect(madgwick.q_world_body(), R_cam0_rect);
+          const terrain::PointCloud pc = cloud.build(d, R_level_rect);
+          verdict = terrain::evaluateFootprint(grid.evaluate(pc), cfg.footprint,
+                                               stereo::measurableView(rectifier.geometry(), cfg.matcher.matcher, R_level_rect));
           in.stereo = &verdict;
         }
       }

@@ -84,6 +84,7 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
     matcher_ = stereo::makeMatcher(m);
     banded_ = std::make_unique<stereo::BandedMatch>(*matcher_, m, cfg_.matcher.band,
                                                     rectifier_->geometry().K(0, 0) * rectifier_->geometry().baseline_m);
+    if (cfg_.matcher.region.enabled) region_ = std::make_unique<stereo::RegionMatch>(*matcher_, m, cfg_.matcher.region);
     cloud_ = std::make_unique<stereo::CloudBuilder>(rectifier_->geometry(), cfg_.grid.cloud);
     grid_ = std::make_unique<terrain::TerrainGrid>(cfg_.grid.grid);
     if (cfg_.fusion.cues != "stereo") mono_cue_ = std::make_unique<mono::HomographyCue>(cfg_.mono);
@@ -141,10 +142,31 @@ void StereoGraph::build() {
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
           }
-          auto res = banded_->compute(*in.left_rect, *in.right_rect, hint);
-          if (res.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
-          if (res.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
-          out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
+          if (region_) {
+            // The footprint region from the last grid run's height and this frame's attitude, as the
+            // homography node's; unknown (the first frames) = the whole image at full resolution.
+            std::vector<cv::Point2f> poly;
+            const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
+            const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
+            const double h = band_hint_m_.load(std::memory_order_acquire);
+            if (q && std::isfinite(h)) {
+              poly = terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
+                                              0.5 * cfg_.footprint.size_m + cfg_.matcher.region.margin_m);
+            }
+            auto res = region_->compute(*in.left_rect, *in.right_rect, poly);
+            if (res.used_region) {
+              mon_.region_frames.fetch_add(1, std::memory_order_relaxed);
+              mon_.region_share_ppm.fetch_add(
+                  static_cast<uint64_t>(1e6 * res.region.area() / std::max(1, in.left_rect->rows * in.left_rect->cols)),
+                  std::memory_order_relaxed);
+            }
+            out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
+          } else {
+            auto res = banded_->compute(*in.left_rect, *in.right_rect, hint);
+            if (res.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
+            if (res.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
+            out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
+          }
           if (cfg_.matcher.inject_delay_ms > 0) {
             std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(cfg_.matcher.inject_delay_ms * 1000)));
           }
@@ -180,7 +202,9 @@ void StereoGraph::build() {
         runStage(mon_, deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
-          out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(*grid, cfg_.footprint));
+          out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(
+              *grid, cfg_.footprint,
+              stereo::measurableView(rectifier_->geometry(), cfg_.matcher.matcher, in.R_level_rect)));
           out.height_m = in.cloud->footprint_median_height_m;
           out.grid = std::move(grid);
         });

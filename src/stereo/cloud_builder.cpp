@@ -96,4 +96,19 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
   return cloud;
 }
 
+terrain::InView measurableView(const RectifiedGeometry& geom, const MatcherConfig& matcher,
+                               const Eigen::Matrix3d& R_level_rect) {
+  const Eigen::Matrix3d R_rect_level = R_level_rect.transpose();
+  const double fx = geom.K(0, 0), fy = geom.K(1, 1), cx = geom.K(0, 2), cy = geom.K(1, 2);
+  const double half = 0.5 * matcher.block_size;
+  const double u_min = matcher.min_disparity + matcher.num_disparities + half, u_max = geom.size.width - 1 - half;
+  const double v_min = half, v_max = geom.size.height - 1 - half;
+  return [=](double x, double y, double z) {
+    const Eigen::Vector3d p = R_rect_level * Eigen::Vector3d(x, y, z);
+    if (!(p.z() > 1e-6)) return false;
+    const double u = fx * p.x() / p.z() + cx, v = fy * p.y() / p.z() + cy;
+    return u >= u_min && u <= u_max && v >= v_min && v <= v_max;
+  };
+}
+
 }  // namespace lz::stereo

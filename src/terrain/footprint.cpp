@@ -10,16 +10,37 @@ namespace lz::terrain {
 
 namespace {
 
-enum class Why { None, FewPoints, Coverage, Slope, Roughness };
+enum class Why { None, FewPoints, Coverage, EdgeGap, Slope, Roughness };
 
 struct CellEval {
   CellSafety safety = CellSafety::Unknown;
   Why why = Why::None;
   double coverage = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
   double severity = 0;  // Unsafe: value / limit; Unknown: how far below the limit (higher = worse)
+  double edge_gap_m = 0, edge_gap_limit_m = 0;  // Why::EdgeGap
 };
 
-CellEval classify(const Cell& c, const FootprintConfig& cfg) {
+/// How far the cell's points stop short of its edges (m), over the edges whose unseen strip is in
+/// view (its middle, at the fitted plane's height); 0 if none is.
+double edgeGap(const Cell& c, double s, const InView& in_view) {
+  const double xc = c.x0_m + 0.5 * s, yc = c.y0_m + 0.5 * s;
+  struct Strip {
+    double gap, x, y;
+  };
+  const Strip strips[] = {{c.x_min_m - c.x0_m, 0.5 * (c.x0_m + c.x_min_m), yc},
+                          {c.x0_m + s - c.x_max_m, 0.5 * (c.x_max_m + c.x0_m + s), yc},
+                          {c.y_min_m - c.y0_m, xc, 0.5 * (c.y0_m + c.y_min_m)},
+                          {c.y0_m + s - c.y_max_m, xc, 0.5 * (c.y_max_m + c.y0_m + s)}};
+  double worst = 0;
+  for (const Strip& st : strips) {
+    if (!(st.gap > worst)) continue;
+    if (in_view && !in_view(st.x, st.y, c.fit.ok ? c.fit.heightAt(st.x, st.y) : c.fit.mean_z_m)) continue;
+    worst = st.gap;
+  }
+  return worst;
+}
+
+CellEval classify(const Cell& c, const FootprintConfig& cfg, double s, const InView& in_view) {
   CellEval e;
   if (c.expected_points > 0) {
     e.coverage = static_cast<double>(c.fit.count) / static_cast<double>(c.expected_points);
@@ -38,6 +59,10 @@ CellEval classify(const Cell& c, const FootprintConfig& cfg) {
     e.severity = cfg.min_coverage - e.coverage;
     return e;
   }
+  // Three sample spacings at the cell's expected density, or the configured limit if larger.
+  const double spacing = c.expected_points > 0 ? s / std::sqrt(static_cast<double>(c.expected_points)) : 0.0;
+  const double gap_limit = std::max(cfg.max_edge_gap_m, 3.0 * spacing);
+  const double gap = edgeGap(c, s, in_view);
   const double slope_ratio = cfg.max_slope_deg > 0 ? c.fit.slope_deg / cfg.max_slope_deg
                                                    : std::numeric_limits<double>::infinity();
   const double rough_ratio = cfg.max_roughness_m > 0 ? c.fit.roughness_m / cfg.max_roughness_m
@@ -54,6 +79,14 @@ CellEval classify(const Cell& c, const FootprintConfig& cfg) {
       e.why = Why::Roughness;
       e.severity = rough_ratio;
     }
+    return e;
+  }
+  if (gap > gap_limit) {
+    e.safety = CellSafety::Unknown;
+    e.why = Why::EdgeGap;
+    e.edge_gap_m = gap;
+    e.edge_gap_limit_m = gap_limit;
+    e.severity = gap / std::max(gap_limit, 1e-9);
     return e;
   }
   e.safety = CellSafety::Safe;
@@ -75,6 +108,9 @@ std::string describe(const Cell& c, const CellEval& e, const FootprintConfig& cf
                          c.ix, c.iy);
     case Why::Coverage:
       return fmt::format("coverage {:.2f} < {:.2f} in cell ({},{})", e.coverage, cfg.min_coverage, c.ix, c.iy);
+    case Why::EdgeGap:
+      return fmt::format("not seen to its edge: points stop {:.2f} m short (> {:.2f}; occluded?) in cell ({},{})",
+                         e.edge_gap_m, e.edge_gap_limit_m, c.ix, c.iy);
     case Why::None:
       break;
   }
@@ -83,7 +119,7 @@ std::string describe(const Cell& c, const CellEval& e, const FootprintConfig& cf
 
 }  // namespace
 
-StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg) {
+StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg, const InView& in_view) {
   StereoVerdict v;
   const size_t n = grid.cells.size();
   v.cells.assign(n, CellSafety::Unknown);
@@ -97,7 +133,7 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
   int worst_unsafe = -1, worst_unknown = -1;
   for (size_t i = 0; i < n; ++i) {
     const Cell& c = grid.cells[i];
-    evals[i] = classify(c, cfg);
+    evals[i] = classify(c, cfg, s, in_view);
     v.cells[i] = evals[i].safety;
     const double cx = c.x0_m + 0.5 * s, cy = c.y0_m + 0.5 * s;
     const bool in = std::abs(cx) <= half && std::abs(cy) <= half;

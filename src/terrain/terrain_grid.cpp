@@ -39,7 +39,13 @@ GridResult TerrainGrid::evaluate(const PointCloud& cloud) const {
     const double fx = (p.x() + half) * inv, fy = (p.y() + half) * inv;
     if (!(fx >= 0.0 && fx < n && fy >= 0.0 && fy < n)) continue;
     const int ix = std::min(static_cast<int>(fx), n - 1), iy = std::min(static_cast<int>(fy), n - 1);
-    acc[static_cast<size_t>(iy * n + ix)].add(p.x(), p.y(), p.z());
+    const size_t k = static_cast<size_t>(iy * n + ix);
+    acc[k].add(p.x(), p.y(), p.z());
+    Cell& c = out.cells[k];
+    c.x_min_m = std::min(c.x_min_m, static_cast<double>(p.x()));
+    c.x_max_m = std::max(c.x_max_m, static_cast<double>(p.x()));
+    c.y_min_m = std::min(c.y_min_m, static_cast<double>(p.y()));
+    c.y_max_m = std::max(c.y_max_m, static_cast<double>(p.y()));
   }
 
   const double area = s * s;

@@ -1,5 +1,6 @@
 // Acceptance (issue 3, item 2): the disparity band changes no decision on the simulated descents, and
-// a wrong altitude hint falls back to the full range.
+// a wrong altitude hint falls back to the full range. Issue 7: neither does matching the footprint
+// region at full resolution and the rest of the image coarse (matcher.region).
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -38,7 +39,7 @@ std::string reasonClass(const std::string& reason) {
 
 struct BandRun {
   std::vector<DecisionRecord> decisions;
-  uint64_t banded = 0, fallbacks = 0;
+  uint64_t banded = 0, fallbacks = 0, region = 0;
 };
 
 BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
@@ -47,6 +48,7 @@ BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
   runner.run(src, [&](const DecisionRecord& d) { r.decisions.push_back(d); }, nullptr);
   r.banded = runner.monitor().band_frames;
   r.fallbacks = runner.monitor().band_fallbacks;
+  r.region = runner.monitor().region_frames;
   return r;
 }
 
@@ -107,6 +109,38 @@ void expectFallbackOnWrongHint(double scale) {
 
 TEST(Band, HintTooHighFallsBackAndChangesNoDecision) { expectFallbackOnWrongHint(5.0); }
 TEST(Band, HintTooLowFallsBackAndChangesNoDecision) { expectFallbackOnWrongHint(0.25); }
+
+void expectRegionChangesNothing(const std::string& scene) {
+  // 4 m -> 1.2 m: the region is a small part of the image high up and most of it low down.
+  std::vector<std::string> sets = {"sim.scene.type=" + scene, "sim.trajectory.start_alt_m=4",
+                                   "sim.trajectory.end_alt_m=1.2"};
+  const BandRun off = run(descent(sets, false));
+  sets.push_back("matcher.region=true");
+  const BandRun on = run(descent(sets, false));
+  std::printf("%s: %zu frames, %llu with the footprint region at full resolution\n", scene.c_str(),
+              on.decisions.size(), static_cast<unsigned long long>(on.region));
+  EXPECT_EQ(off.region, 0u);
+  EXPECT_GT(on.region, on.decisions.size() / 2) << "the region should be in use most of the descent";
+  expectSameDecisions(off, on);
+}
+
+TEST(Region, FlatDescentDecisionsUnchanged) { expectRegionChangesNothing("flat"); }
+TEST(Region, BoxDecisionsUnchanged) { expectRegionChangesNothing("box"); }
+
+TEST(Region, ConfigKeysAreBoundAndRangeChecked) {
+  const auto cfg = lz::test::graphFrom("matcher:\n  region: true\n  region_margin_m: 0.4\n  region_coarse_scale: 4\n");
+  EXPECT_TRUE(cfg.matcher.region.enabled);
+  EXPECT_DOUBLE_EQ(cfg.matcher.region.margin_m, 0.4);
+  EXPECT_EQ(cfg.matcher.region.coarse_scale, 4);
+  EXPECT_FALSE(lz::test::graphFrom("{}").matcher.region.enabled) << "off by default";
+  EXPECT_THROW(lz::test::graphFrom("matcher:\n  region_coarse_scale: 3\n"), lz::InputError);
+  try {
+    lz::test::graphFrom("matcher:\n  region: true\n  band: true\n");
+    FAIL() << "band and region together must be refused";
+  } catch (const lz::InputError& e) {
+    EXPECT_EQ(e.field(), "matcher.region");
+  }
+}
 
 TEST(Band, ConfigKeysAreBoundAndRangeChecked) {
   const auto cfg = lz::test::graphFrom(

@@ -139,6 +139,31 @@ TEST(Footprint, CollinearPointsInAFootprintCellAreUnknown) {
   EXPECT_TRUE(contains(v.reason, "cell (2,3)")) << v.reason;
 }
 
+TEST(Footprint, FootprintCellNotSeenToItsEdgeIsUnknown) {
+  // A table top under the drone whose edge lies 0.1 m inside the footprint: the ground beyond the
+  // edge is hidden from the camera, so the cells along it end 0.1 m short of the footprint's edge.
+  const auto table = [](double, double y) { return y < 0.4; };
+  const StereoVerdict v = evaluate(makeCloud([](double, double) { return -1.25; }, kDensity, 0.005, 11, 1.5, table));
+  EXPECT_EQ(v.safety, CellSafety::Unknown) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "not seen to its edge")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, "0.10 m short")) << v.reason;
+  EXPECT_TRUE(contains(v.reason, ",3)")) << "a cell of the footprint's +y row: " << v.reason;
+  // A 1 cm sliver is within the limit (and within the sample spacing of a real cloud).
+  const auto sliver = [](double, double y) { return y < 0.49; };
+  const StereoVerdict ok = evaluate(makeCloud([](double, double) { return -1.25; }, kDensity, 0.005, 11, 1.5, sliver));
+  EXPECT_EQ(ok.safety, CellSafety::Safe) << ok.reason;
+  // The limit is a config value...
+  FootprintConfig strict;
+  strict.max_edge_gap_m = 0.005;
+  EXPECT_EQ(evaluate(makeCloud([](double, double) { return -1.25; }, kDensity, 0.005, 11, 1.5, sliver), strict).safety,
+            CellSafety::Unknown);
+  // ... and grows to three sample spacings when the cloud is sparse (here 0.1 m apart).
+  PointCloud sparse = makeCloud([](double, double) { return -6.0; }, 100, 0.005, 12, 1.5, table);
+  sparse.expected_density_k = 100 * 36.0;
+  const StereoVerdict far = evaluate(sparse);
+  EXPECT_FALSE(contains(far.reason, "not seen to its edge")) << far.reason;
+}
+
 TEST(Footprint, UnsafeWinsOverUnknown) {
   const double t = std::tan(20.0 * kDeg);
   const auto height = [&](double x, double) { return -3.0 + t * x; };

@@ -15,6 +15,7 @@
 #include "lz/stereo/disparity_band.hpp"
 #include "lz/stereo/matcher.hpp"
 #include "lz/stereo/rectifier.hpp"
+#include "lz/stereo/region_match.hpp"
 #include "lz/terrain/footprint.hpp"
 #include "lz/terrain/terrain_grid.hpp"
 
@@ -45,6 +46,7 @@ struct ImuStageConfig {
 struct MatchStageConfig {
   stereo::MatcherConfig matcher;
   stereo::BandConfig band;       ///< disparity band from the altitude hint (keys matcher.band*)
+  stereo::RegionConfig region;   ///< footprint region at full resolution, the rest coarse (keys matcher.region*)
   double inject_delay_ms = 0.0;  ///< test hook: extra sleep in the matching node
   double band_hint_scale = 1.0;  ///< test hook: multiplies the band's altitude hint (a wrong hint)
 };

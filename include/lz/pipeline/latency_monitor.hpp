@@ -98,6 +98,8 @@ class LatencyMonitor {
   std::atomic<uint64_t> expired_skips{0};      ///< stage runs skipped because the frame had expired
   std::atomic<uint64_t> band_frames{0};        ///< frames matched on a narrowed disparity band
   std::atomic<uint64_t> band_fallbacks{0};     ///< banded results rejected and rerun on the full range
+  std::atomic<uint64_t> region_frames{0};      ///< frames matched on the footprint region (the rest coarse)
+  std::atomic<uint64_t> region_share_ppm{0};   ///< sum over those frames of the region's image share, parts per million
   std::atomic<uint64_t> imu_samples{0};
   std::atomic<uint64_t> imu_dropped{0};
   std::atomic<int> in_flight{0};              ///< the limiter's count

@@ -35,6 +35,7 @@
 #include "lz/mono/homography_cue.hpp"
 #include "lz/stereo/cloud_builder.hpp"
 #include "lz/stereo/disparity_band.hpp"
+#include "lz/stereo/region_match.hpp"
 #include "lz/stereo/rectifier.hpp"
 #include "lz/terrain/terrain_grid.hpp"
 
@@ -71,6 +72,7 @@ class StereoGraph {
   std::unique_ptr<stereo::Rectifier> rectifier_;
   std::unique_ptr<stereo::StereoMatcher> matcher_;
   std::unique_ptr<stereo::BandedMatch> banded_;  // wraps matcher_; used only by the serial match node
+  std::unique_ptr<stereo::RegionMatch> region_;  // wraps matcher_ (matcher.region); the serial match node only
   // Camera height from the last grid run (footprint median; NaN = none): the band hint. Written by
   // the grid node, read by the match node.
   std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};

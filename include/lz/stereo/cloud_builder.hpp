@@ -5,6 +5,7 @@
 
 #include "lz/stereo/matcher.hpp"
 #include "lz/stereo/rectifier.hpp"
+#include "lz/terrain/footprint.hpp"
 #include "lz/terrain/point_cloud.hpp"
 
 namespace lz::stereo {
@@ -26,5 +27,11 @@ class CloudBuilder {
   RectifiedGeometry geom_;
   CloudConfig cfg_;
 };
+
+/// Whether a level-frame point (metres, R_level_rect's level frame) can be measured at all: it lies
+/// in front of the rectified left camera and projects at least half a matching window inside the
+/// image, right of the matcher's blind strip (min_disparity + num_disparities columns on the left).
+terrain::InView measurableView(const RectifiedGeometry& geom, const MatcherConfig& matcher,
+                               const Eigen::Matrix3d& R_level_rect);
 
 }  // namespace lz::stereo

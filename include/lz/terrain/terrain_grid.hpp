@@ -2,6 +2,7 @@
 // Cuts a level-frame cloud into square cells centred on the point under the drone and fits a plane
 // per cell. Level frame: origin at the camera, z up (lz/core/geometry.hpp). No shared state:
 // evaluate() is const and may run on several frames at once.
+#include <limits>
 #include <vector>
 
 #include "lz/terrain/cell_plane_fit.hpp"
@@ -19,6 +20,10 @@ struct Cell {
   double x0_m = 0, y0_m = 0;    ///< min corner in the level frame
   size_t expected_points = 0;   ///< points a fully valid disparity map would give (0 if unknown)
   PlaneFitResult fit;
+  /// Extent of the cell's points in the level frame (x then y; +inf/-inf when it has none): how
+  /// close to each of its edges the cell is seen.
+  double x_min_m = std::numeric_limits<double>::infinity(), x_max_m = -std::numeric_limits<double>::infinity();
+  double y_min_m = std::numeric_limits<double>::infinity(), y_max_m = -std::numeric_limits<double>::infinity();
 };
 
 struct GridResult {

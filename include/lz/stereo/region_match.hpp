@@ -1,0 +1,55 @@
+#pragma once
+// Matching on a region of interest (issue 7): the footprint region of the rectified left image, plus
+// a margin, at full resolution; the whole image at 1/coarse_scale resolution for the wider grid.
+// The footprint decides the landing, so its points keep the full resolution; the cells around it
+// only colour the overlay and feed the next frame's hints, and get the coarse map, upsampled.
+// Not thread-safe (one caller: the match node). Units: pixels of the rectified images.
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "lz/stereo/matcher.hpp"
+
+namespace lz::stereo {
+
+struct RegionConfig {
+  bool enabled = false;           ///< match the footprint region at full resolution, the rest coarse
+  double margin_m = 0.25;         ///< the region: footprint half side plus this, on the ground (m)
+  int coarse_scale = 2;           ///< the rest of the image is matched at 1/this resolution (2 or 4)
+  double max_region_share = 0.6;  ///< a region covering more of the image is matched whole, full resolution
+};
+
+/// Throws lz::InputError("matcher", "matcher.region_<key>", expected) for a bad field.
+void validateRegionConfig(const RegionConfig& cfg);
+
+/// The matcher settings for the coarse pass: disparities, window and texture threshold scaled down.
+MatcherConfig coarseMatcherConfig(const MatcherConfig& full, int scale);
+
+class RegionMatch {
+ public:
+  struct Result {
+    Disparity disparity;   ///< full size: the region from the full-resolution pass, the rest upsampled
+    cv::Rect region;       ///< the full-resolution rectangle (the whole image when used_region is false)
+    bool used_region = false;  ///< false: one full-resolution pass over the whole image
+  };
+
+  /// fine: the configured matcher (must outlive this object); full: its settings.
+  RegionMatch(StereoMatcher& fine, const MatcherConfig& full, const RegionConfig& cfg);
+
+  /// region: the footprint's outline in rectified-left pixels (any polygon); empty = not known yet,
+  /// and then the whole image is matched at full resolution.
+  Result compute(const cv::Mat& left, const cv::Mat& right, const std::vector<cv::Point2f>& region);
+
+  /// The full-resolution rectangle for an outline: its bounding box, widened by the matching window
+  /// and (to the left) by the disparity range so that every pixel of the box sees the whole range,
+  /// clipped to the image. Empty if the outline misses the image.
+  cv::Rect fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box = nullptr) const;
+
+ private:
+  StereoMatcher& fine_;
+  MatcherConfig full_;
+  RegionConfig cfg_;
+  std::unique_ptr<StereoMatcher> coarse_;
+};
+
+}  // namespace lz::stereo

@@ -1,0 +1,101 @@
+#include "lz/stereo/region_match.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "lz/core/error.hpp"
+
+namespace lz::stereo {
+
+void validateRegionConfig(const RegionConfig& c) {
+  if (!(c.margin_m >= 0 && c.margin_m <= 10)) {
+    throw InputError("matcher", "matcher.region_margin_m", fmt::format("a margin in [0, 10] m, got {}", c.margin_m));
+  }
+  if (c.coarse_scale != 2 && c.coarse_scale != 4) {
+    throw InputError("matcher", "matcher.region_coarse_scale", fmt::format("2 or 4, got {}", c.coarse_scale));
+  }
+  if (!(c.max_region_share > 0 && c.max_region_share <= 1)) {
+    throw InputError("matcher", "matcher.region_max_share", fmt::format("a share in (0, 1], got {}", c.max_region_share));
+  }
+}
+
+MatcherConfig coarseMatcherConfig(const MatcherConfig& full, int scale) {
+  MatcherConfig c = full;
+  c.min_disparity = static_cast<int>(std::floor(static_cast<double>(full.min_disparity) / scale));
+  const int need = full.min_disparity + full.num_disparities;  // the full range's end, in full-resolution px
+  const int end = (need + scale - 1) / scale;
+  c.num_disparities = std::max(16, ((end - c.min_disparity + 15) / 16) * 16);
+  int b = full.block_size / scale;
+  if (b % 2 == 0) ++b;
+  c.block_size = std::max(5, b);
+  // BM's texture threshold is a sum over the window: scale it with the window's area.
+  const double area = static_cast<double>(c.block_size * c.block_size) / (full.block_size * full.block_size);
+  c.texture_threshold = static_cast<int>(std::lround(full.texture_threshold * area));
+  c.speckle_window = full.speckle_window / (scale * scale);
+  return c;
+}
+
+RegionMatch::RegionMatch(StereoMatcher& fine, const MatcherConfig& full, const RegionConfig& cfg)
+    : fine_(fine), full_(full), cfg_(cfg) {
+  validateRegionConfig(cfg_);
+  if (cfg_.enabled) coarse_ = makeMatcher(coarseMatcherConfig(full_, cfg_.coarse_scale));
+}
+
+cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box_out) const {
+  if (region.empty()) return {};
+  float x0 = region[0].x, x1 = region[0].x, y0 = region[0].y, y1 = region[0].y;
+  for (const auto& p : region) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return {};
+    x0 = std::min(x0, p.x);
+    x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y);
+    y1 = std::max(y1, p.y);
+  }
+  const cv::Rect whole(0, 0, image.width, image.height);
+  const cv::Rect box = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)), static_cast<int>(std::floor(y0))),
+                                cv::Point(static_cast<int>(std::ceil(x1)) + 1, static_cast<int>(std::ceil(y1)) + 1)) &
+                       whole;
+  if (box.empty()) return {};
+  if (box_out) *box_out = box;
+  const int half = full_.block_size / 2;
+  const int left = full_.min_disparity + full_.num_disparities + half;
+  const cv::Rect crop(cv::Point(box.x - left, box.y - half), cv::Point(box.br().x + half, box.br().y + half));
+  return crop & whole;
+}
+
+RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& right,
+                                         const std::vector<cv::Point2f>& region) {
+  Result r;
+  const cv::Size size = left.size();
+  r.region = cv::Rect(0, 0, size.width, size.height);
+  cv::Rect box;
+  const cv::Rect crop = cfg_.enabled ? fineCrop(region, size, &box) : cv::Rect();
+  if (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area()) {
+    r.disparity = fine_.compute(left, right);
+    return r;
+  }
+  // The coarse pass over the whole image, upsampled to full size (disparities in full-size pixels).
+  const int s = cfg_.coarse_scale;
+  const cv::Size small(std::max(1, size.width / s), std::max(1, size.height / s));
+  cv::Mat ls, rs;
+  cv::resize(left, ls, small, 0, 0, cv::INTER_AREA);
+  cv::resize(right, rs, small, 0, 0, cv::INTER_AREA);
+  const Disparity coarse = coarse_->compute(ls, rs);
+  cv::resize(coarse.disp_px, r.disparity.disp_px, size, 0, 0, cv::INTER_NEAREST);
+  r.disparity.disp_px *= static_cast<double>(size.width) / small.width;
+  cv::resize(coarse.valid, r.disparity.valid, size, 0, 0, cv::INTER_NEAREST);
+  // The full-resolution pass over the crop; its box (where the whole range was searched) replaces
+  // the coarse values.
+  const Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
+  const cv::Rect in_crop(box.x - crop.x, box.y - crop.y, box.width, box.height);
+  fine.disp_px(in_crop).copyTo(r.disparity.disp_px(box));
+  fine.valid(in_crop).copyTo(r.disparity.valid(box));
+  r.region = box;
+  r.used_region = true;
+  return r;
+}
+
+}  // namespace lz::stereo

@@ -1,0 +1,121 @@
+// RegionMatch: the footprint region at full resolution, the rest coarse and upsampled.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "lz/core/error.hpp"
+#include "lz/stereo/block_matcher.hpp"
+#include "lz/stereo/region_match.hpp"
+#include "stereo_test_util.hpp"
+
+namespace {
+
+using lz::stereo::BlockMatcher;
+using lz::stereo::MatcherConfig;
+using lz::stereo::RegionConfig;
+using lz::stereo::RegionMatch;
+
+/// A fronto-parallel textured plane at disparity 40 px, 1280x720.
+struct Plane40 {
+  cv::Mat left, right;
+  Plane40() {
+    left = lz::test::texture({1280, 720}, 11, 1.0);
+    right = lz::test::shiftLeft(left, 40);
+  }
+};
+
+MatcherConfig bm64() {
+  MatcherConfig c;
+  c.num_disparities = 64;
+  c.block_size = 15;
+  return c;
+}
+
+std::vector<cv::Point2f> square(float x0, float y0, float side) {
+  return {{x0, y0}, {x0 + side, y0}, {x0 + side, y0 + side}, {x0, y0 + side}};
+}
+
+/// Share of valid pixels within r whose disparity is within tol of d.
+double shareNear(const lz::stereo::Disparity& disp, const cv::Rect& r, float d, float tol) {
+  int ok = 0;
+  for (int y = r.y; y < r.br().y; ++y)
+    for (int x = r.x; x < r.br().x; ++x)
+      ok += disp.valid.at<uchar>(y, x) && std::abs(disp.disp_px.at<float>(y, x) - d) <= tol;
+  return static_cast<double>(ok) / r.area();
+}
+
+RegionConfig enabled() {
+  RegionConfig rc;
+  rc.enabled = true;
+  return rc;
+}
+
+/// BM with 64 disparities on the plane, wrapped with the region enabled.
+class RegionMatchTest : public ::testing::Test {
+ protected:
+  const Plane40 p;
+  const MatcherConfig cfg = bm64();
+  BlockMatcher bm{cfg};
+  RegionMatch rm{bm, cfg, enabled()};
+};
+
+TEST_F(RegionMatchTest, RegionIsFullResolutionTheRestCoarseBothRight) {
+  const auto r = rm.compute(p.left, p.right, square(600, 250, 300));
+  ASSERT_TRUE(r.used_region);
+  EXPECT_EQ(r.region, cv::Rect(600, 250, 301, 301));
+  ASSERT_EQ(r.disparity.disp_px.size(), p.left.size());
+  ASSERT_EQ(r.disparity.valid.size(), p.left.size());
+  // Inside the region: what the full-resolution matcher gives on the whole image (OpenCV's BM
+  // differs by a sixteenth of a pixel at a few pixels on a crop).
+  const auto whole = bm.compute(p.left, p.right);
+  cv::Mat diff;
+  cv::absdiff(r.disparity.disp_px(r.region), whole.disp_px(r.region), diff);
+  cv::Mat both;
+  cv::bitwise_and(r.disparity.valid(r.region), whole.valid(r.region), both);
+  double max_diff = 0;
+  cv::minMaxLoc(diff, nullptr, &max_diff, nullptr, nullptr, both);
+  EXPECT_LE(max_diff, 0.0625 + 1e-6);
+  EXPECT_LT(cv::mean(diff, both)[0], 0.005);
+  EXPECT_GT(cv::countNonZero(both), 0.95 * r.region.area());
+  EXPECT_GT(shareNear(r.disparity, r.region, 40.0f, 0.5f), 0.95);
+  // Outside it: the coarse pass, in full-resolution pixels (40 +- a coarse pixel).
+  EXPECT_GT(shareNear(r.disparity, cv::Rect(200, 100, 300, 500), 40.0f, 2.1f), 0.9);
+  EXPECT_GT(shareNear(r.disparity, cv::Rect(950, 100, 300, 500), 40.0f, 2.1f), 0.9);
+}
+
+TEST_F(RegionMatchTest, WholeImageWhenTheRegionIsUnknownLargeOrOffTheImage) {
+  EXPECT_FALSE(rm.compute(p.left, p.right, {}).used_region);
+  EXPECT_FALSE(rm.compute(p.left, p.right, square(50, 20, 1100)).used_region) << "most of the image";
+  EXPECT_FALSE(rm.compute(p.left, p.right, square(3000, 3000, 100)).used_region) << "off the image";
+  // The crop reaches left by the whole disparity range plus half a window; it is clipped to the image.
+  cv::Rect box;
+  const cv::Rect crop = rm.fineCrop(square(600, 250, 300), p.left.size(), &box);
+  EXPECT_EQ(crop, cv::Rect(600 - 64 - 7, 250 - 7, 301 + 64 + 14, 301 + 14));
+  EXPECT_EQ(rm.fineCrop(square(10, 10, 100), p.left.size()).x, 0);
+  RegionConfig off;
+  RegionMatch disabled(bm, cfg, off);
+  EXPECT_FALSE(disabled.compute(p.left, p.right, square(600, 250, 300)).used_region);
+}
+
+TEST(RegionMatch, CoarseSettingsKeepTheDepthRange) {
+  MatcherConfig full = bm64();
+  full.min_disparity = 8;
+  full.texture_threshold = 10;
+  const MatcherConfig c = lz::stereo::coarseMatcherConfig(full, 2);
+  EXPECT_EQ(c.min_disparity, 4);
+  EXPECT_GE((c.min_disparity + c.num_disparities) * 2, full.min_disparity + full.num_disparities);
+  EXPECT_EQ(c.num_disparities % 16, 0);
+  EXPECT_EQ(c.block_size % 2, 1);
+  EXPECT_GE(c.block_size, 5);
+  EXPECT_LT(c.texture_threshold, full.texture_threshold);
+  RegionConfig bad;
+  bad.coarse_scale = 3;
+  try {
+    lz::stereo::validateRegionConfig(bad);
+    FAIL() << "expected an InputError";
+  } catch (const lz::InputError& e) {
+    EXPECT_EQ(e.field(), "matcher.region_coarse_scale");
+  }
+}
+
+}  // namespace
