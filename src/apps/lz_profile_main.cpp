@@ -1,8 +1,8 @@
 // lz-profile: runs the real graph at a given input rate and reports where the time goes.
 //  1. "alone" pass: deterministic mode (one thread, one frame at a time): each stage's latency with
-//     nothing else running = its CPU cost. From it: the critical path (the longest chain of stage
-//     latencies from capture to decision) and the throughput bound (cores / CPU time per frame,
-//     summed over all stages).
+//     nothing else running. From it: the critical path (the longest chain of stage latencies from
+//     capture to decision) and the throughput bound (cores / the process's CPU time per frame in
+//     that pass, which counts OpenCV's own threads too).
 //  2. live pass: the configured arena, frames paced at --rate: per-node latency (p50/p90/p99/max),
 //     capture-to-decision latency, throughput, drops, queue depths, CPU per node; optionally a
 //     Chrome trace (one track per node, the frame seq on each slice).
@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <iostream>
 #include <thread>
+#include <time.h>
 
 #include "lz/core/error.hpp"
 #include "lz/pipeline/graph_config.hpp"
@@ -31,13 +32,22 @@ using lz::pipeline::Stage;
 
 struct Pass {
   double elapsed_s = 0;
+  double cpu_s = 0;  ///< process CPU during the run (every thread: TBB workers, OpenCV's, the source's)
   uint64_t decisions = 0;
 };
 
+double processCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner) {
-  auto source = lz::pipeline::makeSource(cfg);
+  auto source = lz::pipeline::makeSource(cfg);  // the simulator renders ahead here, outside the CPU count
   Pass p;
+  const double cpu0 = processCpuS();
   const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
+  p.cpu_s = processCpuS() - cpu0;
   p.elapsed_s = r.elapsed_s;
   return p;
 }
@@ -84,19 +94,22 @@ int main(int argc, char** argv) {
     alone_cfg.source.realtime = false;
     lz::pipeline::PipelineRunner alone(alone_cfg);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one thread)..." << std::endl;
-    runPass(alone_cfg, alone);
+    const Pass alone_pass = runPass(alone_cfg, alone);
     const LatencyMonitor& a = alone.monitor();
     const double stereo_chain =
         stereo ? meanMs(a, Stage::Match) + meanMs(a, Stage::Cloud) + meanMs(a, Stage::Grid) : 0.0;
     const double mono_chain = mono ? meanMs(a, Stage::Homography) : 0.0;
     const double critical_ms =
         meanMs(a, Stage::Rectify) + std::max(stereo_chain, mono_chain) + meanMs(a, Stage::Decide) + meanMs(a, Stage::Sink);
-    double cpu_per_frame_ms = 0;
+    // CPU per frame: the process's CPU over the alone pass per decision. The stages' latencies alone
+    // would understate it: OpenCV runs its loops on threads of its own (2 on this machine), so a
+    // stage's wall time is less than the CPU it uses.
+    double stage_sum_ms = 0;
     for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Homography, Stage::Decide, Stage::Sink}) {
-      cpu_per_frame_ms += meanMs(a, s);
+      stage_sum_ms += meanMs(a, s);
     }
-    // IMU samples per frame cost too (200 Hz IMU over a rate_hz camera).
-    cpu_per_frame_ms += meanMs(a, Stage::Imu) * (a.stage(Stage::Imu).count / std::max<double>(1.0, a.stage(Stage::Sink).count));
+    const double cpu_per_frame_ms =
+        alone_pass.decisions > 0 ? 1000.0 * alone_pass.cpu_s / static_cast<double>(alone_pass.decisions) : 0.0;
     const int cores = std::max(1, std::min<int>(cfg.runtime.threads, static_cast<int>(std::thread::hardware_concurrency())));
     const double bound_hz = cpu_per_frame_ms > 0 ? 1000.0 * cores / cpu_per_frame_ms : 0.0;
 
@@ -139,8 +152,9 @@ int main(int argc, char** argv) {
     std::cout << fmt::format("critical path (alone): {:.2f} ms = rectify {:.2f} + max(stereo {:.2f}, mono {:.2f}) + decide {:.2f} + sink {:.2f}\n",
                              critical_ms, meanMs(a, Stage::Rectify), stereo_chain, mono_chain, meanMs(a, Stage::Decide),
                              meanMs(a, Stage::Sink));
-    std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame\n", bound_hz,
-                             cores, cpu_per_frame_ms);
+    std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame (process CPU of the "
+                             "alone pass, OpenCV's threads included; the stages' latencies sum to {:.2f} ms)\n",
+                             bound_hz, cores, cpu_per_frame_ms, stage_sum_ms);
     std::cout << fmt::format("sequential baseline: {:.2f} frames/s (plain loop, {} frames); graph / baseline {:.2f}\n",
                              base.framesPerSecond(), base.frames,
                              base.framesPerSecond() > 0 ? throughput / base.framesPerSecond() : 0.0);

@@ -45,9 +45,12 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_GT(base, 0.0) << out;
   EXPECT_NE(out.find("plain loop, 16 frames"), std::string::npos) << "the baseline decides every frame\n" << out;
   EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
-  // The critical path is at most the sum of all stages (the bound's CPU per frame, on one core).
+  // The critical path is at most the sum of all stages' latencies, which is at most the bound's CPU
+  // per frame (the process's CPU: OpenCV's threads too).
   const double cpu = figure(out, "/ ([0-9.]+) ms CPU per frame");
-  EXPECT_LE(critical, cpu + 0.05) << out;
+  const double stage_sum = figure(out, "the stages' latencies sum to ([0-9.]+) ms");
+  EXPECT_LE(critical, stage_sum + 0.05) << out;
+  EXPECT_LE(stage_sum, cpu * 1.05 + 0.05) << out;
 
   std::ifstream f(trace);
   const auto j = nlohmann::json::parse(f, nullptr, false);
