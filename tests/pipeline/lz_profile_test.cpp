@@ -45,12 +45,16 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_GT(base, 0.0) << out;
   EXPECT_NE(out.find("plain loop, 16 frames"), std::string::npos) << "the baseline decides every frame\n" << out;
   EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
-  // The critical path is at most the sum of all stages' latencies, which is at most the bound's CPU
-  // per frame (the process's CPU: OpenCV's threads too).
+  // The critical path is at most the sum of all stages' latencies. (The bound's CPU per frame, the
+  // process's CPU, is not compared with latencies: on a loaded machine a stage waits for a core and
+  // its latency exceeds the CPU it uses; on an idle one OpenCV's threads make it the other way.)
   const double cpu = figure(out, "/ ([0-9.]+) ms CPU per frame");
   const double stage_sum = figure(out, "the stages' latencies sum to ([0-9.]+) ms");
   EXPECT_LE(critical, stage_sum + 0.05) << out;
-  EXPECT_LE(stage_sum, cpu * 1.05 + 0.05) << out;
+  EXPECT_GT(cpu, 0.0) << out;
+  const double cores = figure(out, "decisions/s = ([0-9]+) cores /");
+  EXPECT_GE(cores, 1.0) << out;
+  EXPECT_NEAR(bound, 1000.0 * cores / cpu, 0.02 * bound + 0.01) << "bound = cores / CPU per frame\n" << out;
 
   std::ifstream f(trace);
   const auto j = nlohmann::json::parse(f, nullptr, false);
