@@ -19,6 +19,7 @@
 #include "lz/core/error.hpp"
 #include "lz/capture/sim_source.hpp"
 #include "lz/pipeline/runner.hpp"
+#include "lz/sim/seed.hpp"
 
 namespace lz::pipeline {
 
@@ -107,10 +108,18 @@ GraphConfig loadConfig(const std::string& graph_file, const std::vector<std::str
   return graph_file.empty() ? parseGraphConfig("{}", "(built-in)", sets) : loadGraphConfig(graph_file, sets);
 }
 
+/// A uniform number in [0, 1) from (seed, k), the same on every platform.
+double seedUnit(uint64_t seed, uint64_t k) {
+  return static_cast<double>(sim::splitmix64(sim::splitmix64(seed ^ 0x7121A15ULL) + k) >> 11) * (1.0 / 9007199254740992.0);
+}
+
 std::vector<std::string> trialSets(const CampaignOptions& o, const CampaignRow& row, uint64_t seed) {
   std::vector<std::string> sets = campaignDescentSets();
   sets.push_back("sim.scene.type=" + row.scene);
-  sets.push_back("sim.seed=" + std::to_string(seed));
+  sets.push_back("sim.seed=" + std::to_string(seed));  // placement, texture, IMU noise and biases
+  // Lighting gain and the drone's sway follow the seed too (a row's or the user's sets may fix them).
+  sets.push_back(fmt::format("sim.render.gain={:.4f}", 0.85 + 0.3 * seedUnit(seed, 1)));
+  sets.push_back(fmt::format("sim.trajectory.sway_deg={:.3f}", 2.0 + 2.0 * seedUnit(seed, 2)));
   sets.insert(sets.end(), row.sets.begin(), row.sets.end());
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
   // The campaign needs what each cue alone decides on the same frames, and one frame at a time.
@@ -337,6 +346,8 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
         "The three modes judge the same descents: the fused decision, and what each cue alone decided "
         "on the same frames.\n\n";
   md << "Command:\n\n```sh\n" << command_line << "\n```\n\n";
+  md << "Per trial, from its seed: the scene's placement and texture, the IMU's noise and biases, the lighting gain "
+        "(`sim.render.gain` 0.85..1.15) and the drone's sway (`sim.trajectory.sway_deg` 2..4).\n\n";
   md << fmt::format("Graph: {}; settings: `{}`.\n\n", r.graph_file.empty() ? "built-in defaults" : r.graph_file,
                     fmt::join(r.effective_sets, " "));
   int false_lands[3] = {0, 0, 0}, succ[3] = {0, 0, 0};
