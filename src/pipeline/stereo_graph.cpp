@@ -109,6 +109,15 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
 
 StereoGraph::~StereoGraph() { g_.wait_for_all(); }
 
+std::vector<cv::Point2f> StereoGraph::footprintPolygon(int64_t t_sensor_ns, double margin_m) const {
+  const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
+  const auto q = attitude_.at(t_sensor_ns, tol, tol);
+  const double h = band_hint_m_.load(std::memory_order_acquire);
+  if (!q || !std::isfinite(h)) return {};
+  return terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
+                                  0.5 * cfg_.footprint.size_m + margin_m);
+}
+
 void StereoGraph::build() {
   frame_in_ = std::make_unique<FrameIn>(g_, unlimited,
                                         [](const continue_msg&, FrameIn::gateway_type&) {});
@@ -145,15 +154,8 @@ void StereoGraph::build() {
           if (region_) {
             // The footprint region from the last grid run's height and this frame's attitude, as the
             // homography node's; unknown (the first frames) = the whole image at full resolution.
-            std::vector<cv::Point2f> poly;
-            const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
-            const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
-            const double h = band_hint_m_.load(std::memory_order_acquire);
-            if (q && std::isfinite(h)) {
-              poly = terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
-                                              0.5 * cfg_.footprint.size_m + cfg_.matcher.region.margin_m);
-            }
-            auto res = region_->compute(*in.left_rect, *in.right_rect, poly);
+            auto res = region_->compute(*in.left_rect, *in.right_rect,
+                                        footprintPolygon(in.hdr.t_sensor_ns, cfg_.matcher.region.margin_m));
             if (res.used_region) {
               mon_.region_frames.fetch_add(1, std::memory_order_relaxed);
               mon_.region_share_ppm.fetch_add(
@@ -220,13 +222,7 @@ void StereoGraph::build() {
           // stereo branch runs beside this node, so its height for this frame is not known yet).
           std::vector<cv::Point2f> region;
           if (cfg_.fusion.mono_region == "footprint") {
-            const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
-            const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
-            const double h = band_hint_m_.load(std::memory_order_acquire);
-            if (q && std::isfinite(h)) {
-              region = terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
-                                                0.5 * cfg_.footprint.size_m + cfg_.fusion.mono_region_margin_m);
-            }
+            region = footprintPolygon(in.hdr.t_sensor_ns, cfg_.fusion.mono_region_margin_m);
           }
           auto r = std::make_shared<mono::HomographyResult>(
               mono_cue_->process(*in.left_rect, in.hdr.t_sensor_ns, region.empty() ? nullptr : &region));

@@ -63,6 +63,9 @@ class StereoGraph {
   using ImuIn = tbb::flow::async_node<tbb::flow::continue_msg, ImuSample>;
   using Joined = std::tuple<VerdictMsg, MonoMsg>;  // decide's input; a cue that is off leaves its part empty
   void build();
+  /// The footprint (half side + margin_m) in the rectified left image, from the last grid run's
+  /// height and the attitude at t_sensor_ns; empty while either is unknown. Thread-safe.
+  std::vector<cv::Point2f> footprintPolygon(int64_t t_sensor_ns, double margin_m) const;
 
   const GraphConfig cfg_;
   LatencyMonitor& mon_;
