@@ -10,6 +10,8 @@ sim:
 matcher:
   num_disparities: 64
   region: true       # the footprint region at full resolution, the rest of the image at 1/2
+mono:
+  outside_step_px: 40  # the footprint region's grid every 20 px, the rest of the image every 40 px
 runtime:
   threads: 2
   max_in_flight: 1   # on 2 cores 1 beats 2: 30 vs 25 fps, 39 vs 86 ms p50 (OpenCV parallelises inside stages)

@@ -112,6 +112,45 @@ BENCHMARK(BM_HomographyCue)
     ->Args({2208, 1242, 1, 0, 0})
     ->Unit(benchmark::kMillisecond);
 
+// LK cost knobs at 1280x720 (least squares, no region): pyramid levels, window side, forward-backward
+// check on/off; one OpenCV thread so that the time is the CPU the node costs.
+void BM_HomographyLk(benchmark::State& st) {
+  const Frames& f = framesAt(1280, 720);
+  lz::mono::HomographyCueConfig cfg;
+  cfg.lk_levels = static_cast<int>(st.range(0));
+  cfg.lk_window_px = static_cast<int>(st.range(1));
+  cfg.fb_check_px = st.range(2) != 0 ? 1.0 : 0.0;
+  cfg.lk_max_iter = static_cast<int>(st.range(3));
+  lz::mono::HomographyCue cue(cfg);
+  const int threads_before = cv::getNumThreads();
+  cv::setNumThreads(1);
+  int64_t t_ns = 0;
+  cue.process(f.first, t_ns);
+  bool second = true;
+  double sum_e = 0, sum_tracked = 0;
+  for (auto _ : st) {
+    t_ns += 50'000'000;
+    const lz::mono::HomographyResult r = cue.process(second ? f.second : f.first, t_ns);
+    second = !second;
+    sum_e += r.e_px;
+    sum_tracked += r.tracked_fraction;
+  }
+  cv::setNumThreads(threads_before);
+  const double n = static_cast<double>(st.iterations());
+  st.counters["tracked"] = n > 0 ? sum_tracked / n : 0.0;
+  st.counters["e_px"] = n > 0 ? sum_e / n : 0.0;
+}
+BENCHMARK(BM_HomographyLk)
+    ->ArgNames({"levels", "win", "fb", "iter"})
+    ->Args({3, 21, 1, 30})
+    ->Args({2, 21, 1, 30})
+    ->Args({1, 21, 1, 30})
+    ->Args({3, 15, 1, 30})
+    ->Args({3, 21, 0, 30})
+    ->Args({3, 21, 1, 10})
+    ->Args({2, 15, 1, 10})
+    ->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

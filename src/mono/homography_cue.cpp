@@ -59,6 +59,9 @@ bool fitHomography(const std::vector<cv::Point2f>& cur, const std::vector<cv::Po
 
 void validateHomographyCueConfig(const HomographyCueConfig& c) {
   require(c.grid_step_px >= 2 && c.grid_step_px <= 1000, "grid_step_px", "an integer in [2, 1000] pixels");
+  require(c.outside_step_px == 0 ||
+              (c.outside_step_px >= c.grid_step_px && c.outside_step_px <= 1000 && c.outside_step_px % c.grid_step_px == 0),
+          "outside_step_px", fmt::format("0 or a multiple of grid_step_px ({}) up to 1000 pixels", c.grid_step_px));
   require(c.border_px >= 0 && c.border_px <= 1000, "border_px", "an integer in [0, 1000] pixels");
   require(c.lk_window_px >= 3 && c.lk_window_px <= 101, "lk_window_px", "an integer in [3, 101] pixels");
   require(c.lk_levels >= 0 && c.lk_levels <= 8, "lk_levels", "an integer in [0, 8]");
@@ -143,10 +146,12 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns, const
     std::swap(prev_pyr_, cur_pyr_);
     return r;
   }
+  const std::vector<cv::Point2f>& grid = activeGrid(region);
+  r.grid_points = static_cast<int>(grid.size());
 
   // Track P from the previous frame into this one.
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, cfg_.lk_max_iter, cfg_.lk_epsilon);
-  cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, grid_, next_pts_, status_, cv::noArray(), win, cfg_.lk_levels, crit, 0,
+  cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, grid, next_pts_, status_, cv::noArray(), win, cfg_.lk_levels, crit, 0,
                            cfg_.lk_min_eig_threshold);
   r.tracking_ran = true;
   if (cfg_.fb_check_px > 0.0) {
@@ -156,22 +161,22 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns, const
 
   const float max_x = static_cast<float>(size_.width - 1), max_y = static_cast<float>(size_.height - 1);
   const double fb2 = cfg_.fb_check_px * cfg_.fb_check_px;
-  r.prev_points.reserve(grid_.size());
-  r.cur_points.reserve(grid_.size());
-  for (size_t i = 0; i < grid_.size(); ++i) {
+  r.prev_points.reserve(grid.size());
+  r.cur_points.reserve(grid.size());
+  for (size_t i = 0; i < grid.size(); ++i) {
     if (!status_[i]) continue;
     const cv::Point2f& q = next_pts_[i];
     if (!(q.x >= 0.f && q.y >= 0.f && q.x <= max_x && q.y <= max_y)) continue;  // also rejects NaN
     if (cfg_.fb_check_px > 0.0) {
       if (!back_status_[i]) continue;
-      const cv::Point2f d = back_pts_[i] - grid_[i];
+      const cv::Point2f d = back_pts_[i] - grid[i];
       if (static_cast<double>(d.x) * d.x + static_cast<double>(d.y) * d.y > fb2) continue;
     }
-    r.prev_points.push_back(grid_[i]);
+    r.prev_points.push_back(grid[i]);
     r.cur_points.push_back(q);
   }
   r.tracked_points = static_cast<int>(r.prev_points.size());
-  r.tracked_fraction = grid_.empty() ? 0.0 : static_cast<double>(r.tracked_points) / static_cast<double>(grid_.size());
+  r.tracked_fraction = grid.empty() ? 0.0 : static_cast<double>(r.tracked_points) / static_cast<double>(grid.size());
   std::swap(prev_pyr_, cur_pyr_);  // this frame's pyramid is the next call's previous frame
 
   if (r.tracked_points < cfg_.min_points) {
@@ -226,6 +231,27 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns, const
   r.e_filtered_px = filter_.update(r.e_px, t_ns);
   processRegion(r, region, t_ns);
   return r;
+}
+
+const std::vector<cv::Point2f>& HomographyCue::activeGrid(const std::vector<cv::Point2f>* region) {
+  const int s = cfg_.grid_step_px;
+  if (cfg_.outside_step_px <= s || region == nullptr || region->size() < 3) return grid_;
+  const int k = cfg_.outside_step_px / s;
+  float x0 = region->front().x, x1 = x0, y0 = region->front().y, y1 = y0;
+  for (const cv::Point2f& v : *region) {
+    x0 = std::min(x0, v.x), x1 = std::max(x1, v.x), y0 = std::min(y0, v.y), y1 = std::max(y1, v.y);
+  }
+  active_.clear();
+  for (const cv::Point2f& p : grid_) {
+    const int ix = static_cast<int>(std::lround((p.x - static_cast<float>(cfg_.border_px)) / static_cast<float>(s)));
+    const int iy = static_cast<int>(std::lround((p.y - static_cast<float>(cfg_.border_px)) / static_cast<float>(s)));
+    const bool coarse = ix % k == 0 && iy % k == 0;
+    // Same test as processRegion's, so every region point is tracked.
+    if (coarse || (p.x >= x0 && p.y >= y0 && p.x <= x1 && p.y <= y1 && cv::pointPolygonTest(*region, p, false) >= 0)) {
+      active_.push_back(p);
+    }
+  }
+  return active_;
 }
 
 void HomographyCue::processRegion(HomographyResult& r, const std::vector<cv::Point2f>* region, int64_t t_ns) {

@@ -98,6 +98,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
             "match the footprint region (last height, this attitude) at full resolution and the whole image coarse");
     c.field("region_margin_m", g.matcher.region.margin_m, 0, 10, "region: footprint half side plus this (m)");
     c.field("region_coarse_scale", g.matcher.region.coarse_scale, 2, 4, "region: the rest at 1/this resolution (2 or 4)");
+    c.field("region_coarse_until_known", g.matcher.region.coarse_until_known,
+            "region: before a height is known, the coarse pass alone (that frame is UNKNOWN)");
     c.field("region_max_share", g.matcher.region.max_region_share, 0.01, 1,
             "region: match the whole image at full resolution when the region covers more of it than this");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
@@ -125,6 +127,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
   b.section("mono", [&](ConfigBinder& c) {
     auto& m = g.mono;
     c.field("grid_step_px", m.grid_step_px, 2, 1000, "grid spacing of the tracked points (paper: 20)");
+    c.field("outside_step_px", m.outside_step_px, 0, 1000,
+            "with the footprint region: grid spacing outside it, a multiple of grid_step_px (0 = grid_step_px, the paper)");
     c.field("border_px", m.border_px, 0, 1000, "grid keeps this far from the image edge");
     c.field("lk_window_px", m.lk_window_px, 3, 201, "Lucas-Kanade window side");
     c.field("lk_levels", m.lk_levels, 0, 8, "pyramid levels above the full image");

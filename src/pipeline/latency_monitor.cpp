@@ -123,9 +123,16 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       imu_samples.load(), imu_dropped.load());
   out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range\n", band_frames.load(),
                      band_fallbacks.load());
+  if (const uint64_t n = region_bootstrap_frames.load()) {
+    out += fmt::format("region matching: {} frames matched coarse only (no height yet; UNKNOWN)\n", n);
+  }
   if (const uint64_t n = region_frames.load()) {
     out += fmt::format("region matching: {} frames with the footprint region at full resolution (mean {:.0f}% of the image), the rest coarse\n",
                        n, 1e-4 * static_cast<double>(region_share_ppm.load()) / static_cast<double>(n));
+  }
+  if (const uint64_t n = mono_runs.load()) {
+    out += fmt::format("homography grid: {:.0f} points per run on average; {} of {} runs coarse outside the footprint region\n",
+                       static_cast<double>(mono_points.load()) / static_cast<double>(n), mono_region_frames.load(), n);
   }
   return out;
 }

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "lz/core/error.hpp"
@@ -105,14 +106,50 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
     }
   }
   build();
+  if (!cfg_.runtime.deterministic) warmUp();
 }
 
 StereoGraph::~StereoGraph() { g_.wait_for_all(); }
 
+void StereoGraph::warmUp() {
+  // One pass of the heavy stages on a textured image of the calibrated size, before the first
+  // frame: OpenCV's and TBB's first calls (thread start, buffers, tables) cost 30-100 ms at
+  // 2208x1242, which the first real frames would otherwise pay against their deadline.
+  const cv::Size size = rectifier_->geometry().size;
+  cv::Mat raw(size, CV_8UC1);
+  cv::RNG rng(7);
+  rng.fill(raw, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(raw, raw, cv::Size(5, 5), 1.5);
+  cv::Mat l, r;
+  rectifier_->rectify(raw, raw, l, r);
+  if (cfg_.fusion.cues != "mono") {
+    if (region_) {
+      region_->compute(l, r, {});
+      const float cx = 0.5f * static_cast<float>(size.width), cy = 0.5f * static_cast<float>(size.height);
+      const float h = 0.15f * static_cast<float>(std::min(size.width, size.height));
+      region_->compute(l, r, {{cx - h, cy - h}, {cx + h, cy - h}, {cx + h, cy + h}, {cx - h, cy + h}});
+    } else {
+      banded_->compute(l, r, std::numeric_limits<double>::quiet_NaN());
+    }
+  }
+  if (mono_cue_) {
+    mono::HomographyCue scratch(cfg_.mono);  // the node's own cue keeps its (empty) state
+    scratch.process(l, 0);
+    scratch.process(l, 100'000'000);
+  }
+}
+
+double StereoGraph::heightAt(int64_t t_sensor_ns) const {
+  const double h = band_hint_m_.load(std::memory_order_acquire);
+  const int64_t t_h = height_t_ns_.load(std::memory_order_relaxed);
+  if (std::llabs(t_sensor_ns - t_h) > kHeightMaxAgeNs) return std::numeric_limits<double>::quiet_NaN();
+  return h;
+}
+
 std::vector<cv::Point2f> StereoGraph::footprintPolygon(int64_t t_sensor_ns, double margin_m) const {
   const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
   const auto q = attitude_.at(t_sensor_ns, tol, tol);
-  const double h = band_hint_m_.load(std::memory_order_acquire);
+  const double h = heightAt(t_sensor_ns);
   if (!q || !std::isfinite(h)) return {};
   return terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
                                   0.5 * cfg_.footprint.size_m + margin_m);
@@ -147,7 +184,7 @@ void StereoGraph::build() {
           // Band hint: the last frame's footprint height, else the source's altitude (sim, replay).
           double hint = std::numeric_limits<double>::quiet_NaN();
           if (cfg_.matcher.band.enabled) {
-            hint = band_hint_m_.load(std::memory_order_acquire);
+            hint = heightAt(in.hdr.t_sensor_ns);
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
           }
@@ -162,6 +199,8 @@ void StereoGraph::build() {
                   static_cast<uint64_t>(1e6 * res.region.area() / std::max(1, in.left_rect->rows * in.left_rect->cols)),
                   std::memory_order_relaxed);
             }
+            if (res.coarse_only) mon_.region_bootstrap_frames.fetch_add(1, std::memory_order_relaxed);
+            out.coarse_only = res.coarse_only;
             out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
           } else {
             auto res = banded_->compute(*in.left_rect, *in.right_rect, hint);
@@ -181,7 +220,9 @@ void StereoGraph::build() {
         CloudMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
-        runStage(mon_, deadline_ns_, Stage::Cloud, m, [&](CloudMsg& out) {
+        m.coarse_only = in.coarse_only;
+        // A coarse-only frame runs even when late: it is the one that learns the height (cheap).
+        runStage(mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Cloud, m, [&](CloudMsg& out) {
           const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
           const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
           if (!q) return;  // no attitude: the decision will be UNKNOWN
@@ -199,14 +240,25 @@ void StereoGraph::build() {
         m.left_rect = in.left_rect;
         m.R_level_rect = in.R_level_rect;
         m.attitude_ok = in.attitude_ok;
-        band_hint_m_.store(in.cloud ? in.cloud->footprint_median_height_m : std::numeric_limits<double>::quiet_NaN(),
-                           std::memory_order_release);
-        runStage(mon_, deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
+        // The height for the next frames' band and regions: this frame's, NaN if it had no attitude
+        // or no footprint points; a frame skipped upstream (expired, failed) leaves the last one.
+        if (in.hdr.error.empty() && in.hdr.t_sensor_ns >= height_t_ns_.load(std::memory_order_relaxed)) {
+          height_t_ns_.store(in.hdr.t_sensor_ns, std::memory_order_relaxed);
+          band_hint_m_.store(in.cloud ? in.cloud->footprint_median_height_m : std::numeric_limits<double>::quiet_NaN(),
+                             std::memory_order_release);
+        }
+        runStage(mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
-          out.verdict = std::make_shared<const terrain::StereoVerdict>(terrain::evaluateFootprint(
-              *grid, cfg_.footprint,
-              stereo::measurableView(rectifier_->geometry(), cfg_.matcher.matcher, in.R_level_rect)));
+          terrain::StereoVerdict v = terrain::evaluateFootprint(
+              *grid, cfg_.footprint, stereo::measurableView(rectifier_->geometry(), cfg_.matcher.matcher, in.R_level_rect));
+          if (in.coarse_only) {
+            // The height for the next frame's region comes from this frame; its coarse map does not
+            // vouch for the footprint.
+            v.safety = terrain::CellSafety::Unknown;
+            v.reason = "bootstrap: no height yet, coarse match only (matcher.region)";
+          }
+          out.verdict = std::make_shared<const terrain::StereoVerdict>(std::move(v));
           out.height_m = in.cloud->footprint_median_height_m;
           out.grid = std::move(grid);
         });
@@ -226,6 +278,13 @@ void StereoGraph::build() {
           }
           auto r = std::make_shared<mono::HomographyResult>(
               mono_cue_->process(*in.left_rect, in.hdr.t_sensor_ns, region.empty() ? nullptr : &region));
+          if (r->tracking_ran) {
+            mon_.mono_runs.fetch_add(1, std::memory_order_relaxed);
+            mon_.mono_points.fetch_add(static_cast<uint64_t>(r->grid_points), std::memory_order_relaxed);
+            if (static_cast<size_t>(r->grid_points) < mono_cue_->gridPoints().size()) {
+              mon_.mono_region_frames.fetch_add(1, std::memory_order_relaxed);
+            }
+          }
           mono_valid_run_ = r->valid ? mono_valid_run_ + 1 : 0;
           out.valid_run = mono_valid_run_;
           out.result = std::move(r);

@@ -73,7 +73,8 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   r.region = cv::Rect(0, 0, size.width, size.height);
   cv::Rect box;
   const cv::Rect crop = cfg_.enabled ? fineCrop(region, size, &box) : cv::Rect();
-  if (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area()) {
+  const bool coarse_only = cfg_.enabled && cfg_.coarse_until_known && region.empty();
+  if (!coarse_only && (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area())) {
     r.disparity = fine_.compute(left, right);
     return r;
   }
@@ -87,6 +88,10 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   cv::resize(coarse.disp_px, r.disparity.disp_px, size, 0, 0, cv::INTER_NEAREST);
   r.disparity.disp_px *= static_cast<double>(size.width) / small.width;
   cv::resize(coarse.valid, r.disparity.valid, size, 0, 0, cv::INTER_NEAREST);
+  if (coarse_only) {
+    r.coarse_only = true;
+    return r;
+  }
   // The full-resolution pass over the crop; its box (where the whole range was searched) replaces
   // the coarse values.
   const Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());

@@ -286,6 +286,41 @@ TEST(HomographyCue, RegionFitSeesOnlyTheRegion) {
   EXPECT_NE(small.region_reason.find("too few points in the region"), std::string::npos) << small.region_reason;
 }
 
+TEST(HomographyCue, CoarseGridOutsideTheRegionLeavesTheRegionErrorUnchanged) {
+  // outside_step_px: the region keeps every 20 px point, the rest of the image only every 60 px.
+  // The region's error is the same figure (its points are tracked the same way); the grid shrinks.
+  const Ripples rip(3.0);
+  std::vector<cv::Mat> f;
+  for (int k = 0; k < 4; ++k) f.push_back(renderFrame(k, &rip, 320.0));
+  const std::vector<cv::Point2f> region = {{200, 120}, {440, 120}, {440, 360}, {200, 360}};
+  HomographyCueConfig coarse_cfg;
+  coarse_cfg.outside_step_px = 60;
+  HomographyCue dense, coarse(coarse_cfg);
+  for (size_t k = 0; k < f.size(); ++k) {
+    const auto t = static_cast<int64_t>(k) * kFrameNs;
+    const HomographyResult a = dense.process(f[k], t, &region);
+    const HomographyResult b = coarse.process(f[k], t, &region);
+    if (k == 0) continue;
+    ASSERT_TRUE(a.valid && a.region_valid && b.valid && b.region_valid) << b.reason << " / " << b.region_reason;
+    EXPECT_EQ(a.region_points, b.region_points);
+    EXPECT_DOUBLE_EQ(a.e_region_px, b.e_region_px);
+    EXPECT_DOUBLE_EQ(a.e_region_filtered_px, b.e_region_filtered_px);
+    int expected = 0;  // inside the region, or on every third row and column of the 20 px grid
+    for (const cv::Point2f& p : dense.gridPoints()) {
+      const bool lattice = static_cast<int>(p.x - 20.f) % 60 == 0 && static_cast<int>(p.y - 20.f) % 60 == 0;
+      if (lattice || cv::pointPolygonTest(region, p, false) >= 0) ++expected;
+    }
+    EXPECT_EQ(b.grid_points, expected);
+    EXPECT_LT(b.grid_points, a.grid_points / 2);
+    EXPECT_GT(b.grid_points, a.region_points) << "the coarse lattice outside the region is tracked too";
+    EXPECT_GT(b.e_px, 1.0) << "the ripples outside the region still show in the whole image's error";
+  }
+  // Without a region the whole grid is tracked, as the paper does.
+  HomographyCue no_region(coarse_cfg);
+  no_region.process(f[0], 0);
+  EXPECT_EQ(no_region.process(f[1], kFrameNs).grid_points, static_cast<int>(no_region.gridPoints().size()));
+}
+
 TEST(HomographyCue, TexturelessInputIsNotTracked) {
   const cv::Mat flat(kFrameSize, CV_8UC1, cv::Scalar(128));
   HomographyCue cue;
@@ -422,6 +457,8 @@ TEST(HomographyCueConfig, ValidationNamesTheKey) {
   const Case cases[] = {
       {"mono.grid_step_px", [](HomographyCueConfig& c) { c.grid_step_px = 1; }},
       {"mono.border_px", [](HomographyCueConfig& c) { c.border_px = -1; }},
+      {"mono.outside_step_px", [](HomographyCueConfig& c) { c.outside_step_px = 30; }},  // not a multiple of 20
+      {"mono.outside_step_px", [](HomographyCueConfig& c) { c.outside_step_px = 10; }},
       {"mono.lk_window_px", [](HomographyCueConfig& c) { c.lk_window_px = 2; }},
       {"mono.lk_levels", [](HomographyCueConfig& c) { c.lk_levels = 9; }},
       {"mono.lk_max_iter", [](HomographyCueConfig& c) { c.lk_max_iter = 0; }},

@@ -39,7 +39,7 @@ std::string reasonClass(const std::string& reason) {
 
 struct BandRun {
   std::vector<DecisionRecord> decisions;
-  uint64_t banded = 0, fallbacks = 0, region = 0;
+  uint64_t banded = 0, fallbacks = 0, region = 0, bootstrap = 0, mono_region = 0, mono_runs = 0;
 };
 
 BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
@@ -49,6 +49,9 @@ BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
   r.banded = runner.monitor().band_frames;
   r.fallbacks = runner.monitor().band_fallbacks;
   r.region = runner.monitor().region_frames;
+  r.bootstrap = runner.monitor().region_bootstrap_frames;
+  r.mono_region = runner.monitor().mono_region_frames;
+  r.mono_runs = runner.monitor().mono_runs;
   return r;
 }
 
@@ -57,10 +60,11 @@ BandRun run(const lz::pipeline::GraphConfig& cfg) {
   return run(cfg, *src);
 }
 
-void expectSameDecisions(const BandRun& off, const BandRun& on) {
+/// From frame `first` on (earlier ones: the region's coarse-only bootstrap, checked by the caller).
+void expectSameDecisions(const BandRun& off, const BandRun& on, size_t first = 0) {
   ASSERT_EQ(off.decisions.size(), on.decisions.size());
   ASSERT_GT(off.decisions.size(), 30u);
-  for (size_t i = 0; i < off.decisions.size(); ++i) {
+  for (size_t i = first; i < off.decisions.size(); ++i) {
     const auto& a = off.decisions[i];
     const auto& b = on.decisions[i];
     ASSERT_EQ(a.seq, b.seq);
@@ -121,11 +125,37 @@ void expectRegionChangesNothing(const std::string& scene) {
               on.decisions.size(), static_cast<unsigned long long>(on.region));
   EXPECT_EQ(off.region, 0u);
   EXPECT_GT(on.region, on.decisions.size() / 2) << "the region should be in use most of the descent";
-  expectSameDecisions(off, on);
+  // Before a height is known (the first frame) only the coarse pass runs, and that frame is UNKNOWN.
+  ASSERT_EQ(on.bootstrap, 1u);
+  EXPECT_EQ(on.decisions.front().decision, lz::Decision::Unknown);
+  EXPECT_NE(on.decisions.front().reason.find("bootstrap"), std::string::npos) << on.decisions.front().reason;
+  expectSameDecisions(off, on, on.bootstrap);
 }
 
 TEST(Region, FlatDescentDecisionsUnchanged) { expectRegionChangesNothing("flat"); }
 TEST(Region, BoxDecisionsUnchanged) { expectRegionChangesNothing("box"); }
+
+void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {
+  // Both cues: the footprint region's homography error decides once a height is known, and
+  // mono.outside_step_px only thins the grid outside that region.
+  std::vector<std::string> sets = {"runtime.deterministic=true", "sim.fps=8",          "fusion.cues=both",
+                                   "sim.scene.type=" + scene,    "sim.trajectory.start_alt_m=3",
+                                   "sim.trajectory.end_alt_m=1.2"};
+  const BandRun dense = run(lz::test::graphFrom("{}", sets));
+  sets.push_back("mono.outside_step_px=40");
+  const BandRun coarse = run(lz::test::graphFrom("{}", sets));
+  expectSameDecisions(dense, coarse);
+  std::printf("%s: %zu frames, %llu of %llu homography runs with the coarse grid outside the footprint region\n",
+              scene.c_str(), coarse.decisions.size(), static_cast<unsigned long long>(coarse.mono_region),
+              static_cast<unsigned long long>(coarse.mono_runs));
+  EXPECT_EQ(dense.mono_region, 0u);
+  EXPECT_GT(coarse.mono_region, coarse.decisions.size() / 2) << "the coarse grid should be in use most of the descent";
+  ASSERT_FALSE(coarse.decisions.empty());
+  EXPECT_EQ(coarse.decisions.back().decision, expected_last) << lz::pipeline::toJsonLine(coarse.decisions.back());
+}
+
+TEST(MonoRegion, FlatDescentFusedDecisionsUnchanged) { expectCoarseMonoGridChangesNoFusedDecision("flat", lz::Decision::Land); }
+TEST(MonoRegion, WaterFusedDecisionsUnchanged) { expectCoarseMonoGridChangesNoFusedDecision("water", lz::Decision::Abort); }
 
 TEST(Region, ConfigKeysAreBoundAndRangeChecked) {
   const auto cfg = lz::test::graphFrom("matcher:\n  region: true\n  region_margin_m: 0.4\n  region_coarse_scale: 4\n");

@@ -24,7 +24,7 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   const auto cfg = graphFrom("{}");
   EXPECT_EQ(cfg.source.type, "sim");
   EXPECT_EQ(cfg.matcher.matcher.type, "bm");
-  for (const char* g : {"sim-descent.yaml", "sim-descent-720p-64.yaml"}) {
+  for (const char* g : {"sim-descent.yaml", "sim-descent-720p-64.yaml", "sim-descent-2k.yaml"}) {
     const std::string path = std::string(LZ_SOURCE_DIR) + "/graphs/" + g;
     EXPECT_NO_THROW(lz::pipeline::loadGraphConfig(path)) << path;
   }
@@ -43,6 +43,13 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   const auto c = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-720p-64.yaml");
   EXPECT_EQ(c.matcher.matcher.num_disparities, 64);
   EXPECT_DOUBLE_EQ(c.sim.trajectory.end_alt_m, 1.5);
+  EXPECT_TRUE(c.matcher.region.enabled);
+  EXPECT_EQ(c.mono.outside_step_px, 40);
+  const auto k2 = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-2k.yaml");
+  EXPECT_EQ(k2.sim.rig.width, 2208);
+  EXPECT_EQ(k2.sim.rig.height, 1242);
+  EXPECT_TRUE(k2.matcher.region.enabled) << "the issue's 2K figure is with the footprint region at full resolution";
+  EXPECT_EQ(k2.mono.outside_step_px, 80);
 }
 
 TEST(GraphConfig, BuiltInDefaultIsTheSimDescentGraph) {

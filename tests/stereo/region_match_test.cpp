@@ -83,8 +83,30 @@ TEST_F(RegionMatchTest, RegionIsFullResolutionTheRestCoarseBothRight) {
   EXPECT_GT(shareNear(r.disparity, cv::Rect(950, 100, 300, 500), 40.0f, 2.1f), 0.9);
 }
 
-TEST_F(RegionMatchTest, WholeImageWhenTheRegionIsUnknownLargeOrOffTheImage) {
-  EXPECT_FALSE(rm.compute(p.left, p.right, {}).used_region);
+TEST_F(RegionMatchTest, UnknownRegionIsMatchedCoarseOnlyOrWholeAtFullResolution) {
+  // No region yet (no height): by default only the coarse pass runs, upsampled to full size.
+  const auto r = rm.compute(p.left, p.right, {});
+  EXPECT_TRUE(r.coarse_only);
+  EXPECT_FALSE(r.used_region);
+  ASSERT_EQ(r.disparity.disp_px.size(), p.left.size());
+  EXPECT_GT(shareNear(r.disparity, cv::Rect(300, 100, 600, 500), 40.0f, 2.1f), 0.9) << "coarse, in full-size pixels";
+  const auto whole = bm.compute(p.left, p.right);
+  cv::Mat diff;
+  cv::absdiff(r.disparity.disp_px, whole.disp_px, diff);
+  EXPECT_GT(cv::countNonZero(diff > 0.07f), 1000) << "the coarse map, not the full-resolution one";
+  // coarse_until_known off: the whole image at full resolution, as before.
+  RegionConfig full = enabled();
+  full.coarse_until_known = false;
+  RegionMatch whole_first(bm, cfg, full);
+  const auto w = whole_first.compute(p.left, p.right, {});
+  EXPECT_FALSE(w.coarse_only);
+  EXPECT_FALSE(w.used_region);
+  EXPECT_EQ(cv::countNonZero(w.disparity.disp_px != whole.disp_px), 0);
+  // A known region never goes coarse only.
+  EXPECT_FALSE(rm.compute(p.left, p.right, square(600, 250, 300)).coarse_only);
+}
+
+TEST_F(RegionMatchTest, WholeImageWhenTheRegionIsLargeOrOffTheImage) {
   EXPECT_FALSE(rm.compute(p.left, p.right, square(50, 20, 1100)).used_region) << "most of the image";
   EXPECT_FALSE(rm.compute(p.left, p.right, square(3000, 3000, 100)).used_region) << "off the image";
   // The crop reaches left by the whole disparity range plus half a window; it is clipped to the image.

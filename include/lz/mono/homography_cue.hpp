@@ -27,6 +27,10 @@ namespace lz::mono {
 struct HomographyCueConfig {
   int grid_step_px = 20;               ///< grid spacing of the sampled points P, both axes (paper: 20)
   int border_px = 20;                  ///< grid keeps this far from the image edge (px)
+  /// With a region passed to process(): grid spacing outside the region (px), a multiple of
+  /// grid_step_px; inside it stays grid_step_px. 0 = grid_step_px everywhere (the paper). The
+  /// region's error is unchanged by it; the whole image's error is then over the mixed grid.
+  int outside_step_px = 0;
   int lk_window_px = 21;               ///< Lucas-Kanade window side (square)
   int lk_levels = 3;                   ///< pyramid levels above the full image (0 = no pyramid)
   int lk_max_iter = 30;                ///< Lucas-Kanade iterations per level at most
@@ -113,6 +117,9 @@ class HomographyCue {
 
  private:
   void buildGrid(const cv::Size& size);
+  /// This frame's P: grid_, or (outside_step_px with a region) the region's grid points and the
+  /// coarse lattice outside it, in active_.
+  const std::vector<cv::Point2f>& activeGrid(const std::vector<cv::Point2f>* region);
   void processRegion(HomographyResult& r, const std::vector<cv::Point2f>* region, int64_t t_ns);
 
   HomographyCueConfig cfg_;
@@ -122,6 +129,7 @@ class HomographyCue {
   std::vector<cv::Point2f> grid_;  // P for size_
   std::vector<cv::Mat> prev_pyr_, cur_pyr_;
   // Scratch buffers reused between calls.
+  std::vector<cv::Point2f> active_;  // this frame's P: grid_, or its subset with outside_step_px
   std::vector<cv::Point2f> next_pts_, back_pts_;
   std::vector<uchar> status_, back_status_;
 };

@@ -99,7 +99,11 @@ class LatencyMonitor {
   std::atomic<uint64_t> band_frames{0};        ///< frames matched on a narrowed disparity band
   std::atomic<uint64_t> band_fallbacks{0};     ///< banded results rejected and rerun on the full range
   std::atomic<uint64_t> region_frames{0};      ///< frames matched on the footprint region (the rest coarse)
+  std::atomic<uint64_t> region_bootstrap_frames{0};  ///< frames matched coarse only: no height known yet
   std::atomic<uint64_t> region_share_ppm{0};   ///< sum over those frames of the region's image share, parts per million
+  std::atomic<uint64_t> mono_region_frames{0};  ///< homography runs on the footprint region's grid and the coarse lattice outside it
+  std::atomic<uint64_t> mono_points{0};         ///< grid points tracked by the homography node, summed over runs
+  std::atomic<uint64_t> mono_runs{0};           ///< homography runs that tracked (mono_points / mono_runs = mean)
   std::atomic<uint64_t> imu_samples{0};
   std::atomic<uint64_t> imu_dropped{0};
   std::atomic<int> in_flight{0};              ///< the limiter's count

@@ -35,6 +35,7 @@ struct DisparityMsg {
   FrameHeader hdr;
   std::shared_ptr<const cv::Mat> left_rect;
   std::shared_ptr<const stereo::Disparity> disparity;
+  bool coarse_only = false;  ///< matcher.region before a height is known: coarse pass only, cannot vouch
 };
 
 /// cloud -> grid
@@ -44,6 +45,7 @@ struct CloudMsg {
   std::shared_ptr<const terrain::PointCloud> cloud;  ///< level frame; null when no attitude
   Eigen::Matrix3d R_level_rect = Eigen::Matrix3d::Identity();
   bool attitude_ok = false;
+  bool coarse_only = false;  ///< from DisparityMsg
 };
 
 /// grid -> decide (and -> overlay)

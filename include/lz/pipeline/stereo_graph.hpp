@@ -78,7 +78,14 @@ class StereoGraph {
   std::unique_ptr<stereo::RegionMatch> region_;  // wraps matcher_ (matcher.region); the serial match node only
   // Camera height from the last grid run (footprint median; NaN = none): the band hint. Written by
   // the grid node, read by the match node.
-  std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};
+  std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};  // last footprint height (m)
+  std::atomic<int64_t> height_t_ns_{0};  // its frame's sensor time
+  /// A height older than this (or from the future) is not used: the band and the regions start again.
+  static constexpr int64_t kHeightMaxAgeNs = 500'000'000;
+  /// The last footprint height if measured within kHeightMaxAgeNs of t_sensor_ns, else NaN.
+  double heightAt(int64_t t_sensor_ns) const;
+  /// Live mode: runs rectify, match and homography once on a synthetic image (nothing kept).
+  void warmUp();
   std::unique_ptr<stereo::CloudBuilder> cloud_;
   std::unique_ptr<terrain::TerrainGrid> grid_;
   std::unique_ptr<mono::HomographyCue> mono_cue_;  // used only by the serial homography node

@@ -17,6 +17,10 @@ struct RegionConfig {
   double margin_m = 0.25;         ///< the region: footprint half side plus this, on the ground (m)
   int coarse_scale = 2;           ///< the rest of the image is matched at 1/this resolution (2 or 4)
   double max_region_share = 0.6;  ///< a region covering more of the image is matched whole, full resolution
+  /// No region known yet (no height): the coarse pass alone, so the first frame does not pay for a
+  /// full-resolution match of the whole image; that frame cannot vouch for the footprint. false =
+  /// the whole image at full resolution then.
+  bool coarse_until_known = true;
 };
 
 /// Throws lz::InputError("matcher", "matcher.region_<key>", expected) for a bad field.
@@ -30,14 +34,15 @@ class RegionMatch {
   struct Result {
     Disparity disparity;   ///< full size: the region from the full-resolution pass, the rest upsampled
     cv::Rect region;       ///< the full-resolution rectangle (the whole image when used_region is false)
-    bool used_region = false;  ///< false: one full-resolution pass over the whole image
+    bool used_region = false;  ///< false: one full-resolution pass over the whole image, or coarse_only
+    bool coarse_only = false;  ///< no region was given (coarse_until_known): the coarse pass alone, upsampled
   };
 
   /// fine: the configured matcher (must outlive this object); full: its settings.
   RegionMatch(StereoMatcher& fine, const MatcherConfig& full, const RegionConfig& cfg);
 
   /// region: the footprint's outline in rectified-left pixels (any polygon); empty = not known yet,
-  /// and then the whole image is matched at full resolution.
+  /// and then the whole image is matched coarse only (coarse_until_known) or at full resolution.
   Result compute(const cv::Mat& left, const cv::Mat& right, const std::vector<cv::Point2f>& region);
 
   /// The full-resolution rectangle for an outline: its bounding box, widened by the matching window
