@@ -158,8 +158,14 @@ int main(int argc, char** argv) {
     std::cout << fmt::format("sequential baseline: {:.2f} frames/s (plain loop, {} frames); graph / baseline {:.2f}\n",
                              base.framesPerSecond(), base.frames,
                              base.framesPerSecond() > 0 ? throughput / base.framesPerSecond() : 0.0);
-    std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path\n",
-                             bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0);
+    // The alone pass is the same graph (every saving the graph file turns on) one frame at a time on
+    // one thread: live / alone is what the concurrency alone buys, apart from the algorithms.
+    const double alone_hz = alone_pass.elapsed_s > 0 ? static_cast<double>(alone_pass.decisions) / alone_pass.elapsed_s : 0.0;
+    std::cout << fmt::format("alone pass: {:.2f} frames/s (this graph file's settings, one frame at a time); live / alone {:.2f}\n",
+                             alone_hz, alone_hz > 0 ? throughput / alone_hz : 0.0);
+    std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path (p50 {:.2f} x)\n",
+                             bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0,
+                             critical_ms > 0 ? e.p50_ms / critical_ms : 0.0);
     if (!trace_path.empty()) {
       trace.write(trace_path);
       std::cout << fmt::format("trace: {} ({} slices{})\n", trace_path, trace.size(),

@@ -60,7 +60,7 @@ Say stereoSays(const FusionInput& in) {
     return {Say::Veto, "stereo: " + in.stereo->reason};  // geometry seen is enough to abort
   }
   if (!in.stereo_error.empty()) return {Say::NoVouch, "error: " + in.stereo_error};
-  if (!in.attitude_ok) return {Say::NoVouch, "imu: no attitude"};
+  if (!in.attitude_ok) return {Say::NoVouch, in.attitude_why.empty() ? std::string("imu: no attitude") : in.attitude_why};
   if (in.stereo == nullptr) return {Say::NoVouch, "stereo: no result"};
   if (in.stereo->safety == terrain::CellSafety::Unknown) return {Say::NoVouch, "stereo: " + in.stereo->reason};
   return {Say::Vouch, "stereo: ok"};

@@ -8,7 +8,7 @@ AttitudeBuffer::AttitudeBuffer(size_t capacity) : slots_(std::max<size_t>(capaci
 
 void AttitudeBuffer::push(int64_t t_ns, const Eigen::Quaterniond& q_world_body) {
   const uint64_t k = count_.load(std::memory_order_relaxed);
-  if (k > 0 && t_ns <= last_pushed_t_ns_) return;
+  if (k > first_.load(std::memory_order_relaxed) && t_ns <= last_pushed_t_ns_) return;
   const Eigen::Quaterniond q = q_world_body.normalized();
   Slot& s = slots_[k % slots_.size()];
   const uint64_t v = s.version.load(std::memory_order_relaxed);
@@ -44,10 +44,12 @@ bool AttitudeBuffer::read(uint64_t k, int64_t& t, Eigen::Quaterniond& q) const {
   return true;
 }
 
+void AttitudeBuffer::reset() { first_.store(count_.load(std::memory_order_relaxed), std::memory_order_release); }
+
 int64_t AttitudeBuffer::newestTimeNs() const {
   for (;;) {
     const uint64_t n = count_.load(std::memory_order_acquire);
-    if (n == 0) return 0;
+    if (n == 0 || n <= first_.load(std::memory_order_acquire)) return 0;
     int64_t t;
     Eigen::Quaterniond q;
     if (read(n - 1, t, q)) return t;
@@ -59,7 +61,8 @@ std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t toler
   const uint64_t cap = slots_.size();
   for (;;) {
     const uint64_t n = count_.load(std::memory_order_acquire);
-    if (n == 0) return std::nullopt;
+    const uint64_t first = first_.load(std::memory_order_acquire);
+    if (n == 0 || n <= first) return std::nullopt;
     int64_t t_new;
     Eigen::Quaterniond q_new;
     if (!read(n - 1, t_new, q_new)) continue;  // lapped meanwhile
@@ -70,7 +73,7 @@ std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t toler
     // Binary search for the first sample newer than t_ns in [oldest, n - 1] (sample n - 1 is).
     // Samples that fail to read have been overwritten, which only happens to the oldest ones, so
     // counting them as "not newer" keeps the predicate monotonic.
-    const uint64_t oldest = n > cap ? n - cap : 0;
+    const uint64_t oldest = std::max(first, n > cap ? n - cap : 0);
     uint64_t lo = oldest, hi = n - 1;
     int64_t t_k;
     Eigen::Quaterniond q_k;

@@ -130,7 +130,13 @@ void DecisionSink::expireLocked(int64_t now) {
     r.seq = static_cast<int64_t>(e.seq);
     r.t_ns = e.t_ns;
     r.decision = Decision::Abort;
-    r.reason = "deadline";
+    // Name the stages still at work (a stalled node shows here), so the ABORT says where time went.
+    std::string busy;
+    for (int i = 0; i < static_cast<int>(Stage::Imu); ++i) {
+      const auto s = static_cast<Stage>(i);
+      if (mon_.started(s) > mon_.finished(s)) busy += std::string(busy.empty() ? "" : ", ") + stageName(s);
+    }
+    r.reason = busy.empty() ? std::string("deadline") : "deadline (" + busy + " still running)";
     r.truth = e.truth;
     mon_.deadline_aborts.fetch_add(1);
     pending_.pop_front();

@@ -164,6 +164,22 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("heartbeat_ms", r.heartbeat_ms, 0, 60000, "ABORT stale after this long without a decision (0 = deadline)");
     c.field("deterministic", r.deterministic, "one thread, in order, no deadlines (tests, replay)");
     c.field("stats_period_ms", r.stats_period_ms, 0, 600000, "live stats line period (0 = off)");
+    c.field("max_pair_skew_ms", r.max_pair_skew_ms, 0, 10000, "left/right sensor times further apart => bad frame (ABORT)");
+  });
+  b.section("faults", [&](ConfigBinder& c) {
+    auto& f = g.faults;
+    c.choice("stage", f.stage, {"none", "rectify", "match", "cloud", "grid", "homography"},
+             "fault injection: the node that fails in the window");
+    c.choice("stage_fault", f.stage_fault, {"throw", "stall"}, "throw an exception, or sleep stall_ms per frame");
+    c.field("stall_ms", f.stall_ms, 0, 60000, "stall: sleep per frame (ms)");
+    c.choice("imu", f.imu, {"none", "stop", "jump", "repeat", "nan", "inf"}, "IMU fault in the window");
+    c.field("imu_jump_s", f.imu_jump_s, 0.001, 3600, "jump: the IMU clock reads this far ahead in the window");
+    c.choice("frame", f.frame, {"none", "size_mismatch", "time_mismatch", "clock_backwards"},
+             "frame fault in the window (clock_backwards: once, at from_s)");
+    c.field("time_mismatch_ms", f.time_mismatch_ms, 0, 10000, "time_mismatch: the right image is this much older");
+    c.field("clock_backwards_s", f.clock_backwards_s, 0.001, 3600, "clock_backwards: sensor time steps back this far");
+    c.field("from_s", f.from_s, 0, 1e6, "window start: sensor time after the first event (s)");
+    c.field("to_s", f.to_s, 0, 1e6, "window end (s)");
   });
   b.section("outputs", [&](ConfigBinder& c) {
     c.field("overlay_dir", g.outputs.overlay_dir, "overlay PNG folder (\"\" = off)");
@@ -217,6 +233,10 @@ void finalizeGraphConfig(GraphConfig& g) {
   }
   if (g.matcher.region.coarse_scale != 2 && g.matcher.region.coarse_scale != 4) {
     throw InputError(f, "matcher.region_coarse_scale", fmt::format("expected 2 or 4, got {}", g.matcher.region.coarse_scale));
+  }
+  if (g.faults.to_s <= g.faults.from_s && g.faults.frame != "clock_backwards" && g.faults.active()) {
+    throw InputError(f, "faults.to_s", fmt::format("expected a window end after faults.from_s ({}), got {}", g.faults.from_s,
+                                                   g.faults.to_s));
   }
   if (g.matcher.region.enabled && g.matcher.band.enabled) {
     throw InputError(f, "matcher.region", "expected matcher.band off when matcher.region is on (one or the other)");

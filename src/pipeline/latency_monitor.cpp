@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 
 namespace lz::pipeline {
 
@@ -123,6 +124,11 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       imu_samples.load(), imu_dropped.load());
   out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range\n", band_frames.load(),
                      band_fallbacks.load());
+  out += fmt::format(
+      "faults: injected {}; IMU rejected {} non-finite, {} not increasing; IMU time jumps {}, clock resets {}; frame "
+      "pairs rejected {} (time skew), {} (size); frame clock went backwards {}\n",
+      injected_faults.load(), imu_nonfinite.load(), imu_not_increasing.load(), imu_time_jumps.load(),
+      imu_clock_resets.load(), pair_skew_rejects.load(), pair_size_rejects.load(), clock_backwards.load());
   if (const uint64_t n = region_bootstrap_frames.load()) {
     out += fmt::format("region matching: {} frames matched coarse only (no height yet; UNKNOWN)\n", n);
   }
@@ -135,6 +141,23 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
                        static_cast<double>(mono_points.load()) / static_cast<double>(n), mono_region_frames.load(), n);
   }
   return out;
+}
+
+void LatencyMonitor::error(Stage s, const std::string& what) {
+  error(s);
+  if (!log_) return;
+  const size_t i = idx(s);
+  const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                          std::chrono::steady_clock::now().time_since_epoch()).count();
+  std::lock_guard<std::mutex> lock(log_mu_);
+  if (last_log_ns_[i] != 0 && now - last_log_ns_[i] < 1'000'000'000) {
+    ++unlogged_[i];
+    return;
+  }
+  last_log_ns_[i] = now;
+  log_(fmt::format("{} failed: {}{}", stageName(s), what,
+                   unlogged_[i] ? fmt::format(" ({} more since the last report)", unlogged_[i]) : std::string()));
+  unlogged_[i] = 0;
 }
 
 }  // namespace lz::pipeline

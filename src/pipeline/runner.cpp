@@ -19,7 +19,13 @@
 
 namespace lz::pipeline {
 
-std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
+namespace {
+/// A paced frame due further ahead than this is a clock leap: the pacing starts again from it.
+constexpr int64_t kMaxPacingGapNs = 2'000'000'000;
+}  // namespace
+
+namespace {
+std::unique_ptr<capture::Source> makePlainSource(const GraphConfig& cfg) {
   const size_t max_frames = static_cast<size_t>(std::max(0, cfg.source.max_frames));
   if (cfg.source.type == "euroc") {
     return std::make_unique<capture::EurocSource>(cfg.source.path, cfg.calibration.path, max_frames);
@@ -35,6 +41,13 @@ std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
                                                        max_frames);
   }
   return std::make_unique<capture::SimSource>(cfg.sim, max_frames, cfg.source.render_ahead);
+}
+}  // namespace
+
+std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
+  auto src = makePlainSource(cfg);
+  if (cfg.faults.active()) return std::make_unique<FaultInjectingSource>(std::move(src), cfg.faults);
+  return src;
 }
 
 PipelineRunner::PipelineRunner(const GraphConfig& cfg) : cfg_(cfg) {}
@@ -73,12 +86,38 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     f.left = std::move(ev.left);
     f.right = std::move(ev.right);
     f.truth = ev.truth;
+    f.inject_stage_fault = ev.inject_stage_fault;
     return f;
   };
+  // A frame pair the graph cannot use: its images or times do not match. "" = fine. Updates the
+  // frame clock (last_frame_t) for the backwards check.
+  int64_t last_frame_t = std::numeric_limits<int64_t>::min();
+  const int64_t max_skew_ns = static_cast<int64_t>(cfg_.runtime.max_pair_skew_ms * 1e6);
+  auto pairProblem = [&](const capture::SourceEvent& ev) -> std::string {
+    if (ev.left && ev.right && (ev.left->size() != calib.image_size || ev.right->size() != calib.image_size)) {
+      mon_.pair_size_rejects.fetch_add(1);
+      return fmt::format("bad frame: left {}x{}, right {}x{}; the calibration's size is {}x{}", ev.left->cols,
+                         ev.left->rows, ev.right->cols, ev.right->rows, calib.image_size.width, calib.image_size.height);
+    }
+    if (ev.t_right_sensor_ns != 0 && std::llabs(ev.t_right_sensor_ns - ev.t_sensor_ns) > max_skew_ns) {
+      mon_.pair_skew_rejects.fetch_add(1);
+      return fmt::format("bad frame: left and right {:.1f} ms apart (runtime.max_pair_skew_ms {:.1f})",
+                         1e-6 * static_cast<double>(ev.t_sensor_ns - ev.t_right_sensor_ns), cfg_.runtime.max_pair_skew_ms);
+    }
+    const int64_t prev = last_frame_t;
+    last_frame_t = ev.t_sensor_ns;
+    if (prev != std::numeric_limits<int64_t>::min() && ev.t_sensor_ns <= prev) {
+      mon_.clock_backwards.fetch_add(1);
+      return fmt::format("clock: frame sensor time went backwards by {:.3f} s", 1e-9 * static_cast<double>(prev - ev.t_sensor_ns));
+    }
+    return "";
+  };
   bool faulted = false;  // the producer thread's (or, deterministic, the calling thread's) alone
+  std::string last_bad;  // the last bad frame's reason while faulted (same owner)
   uint64_t faults = 0;
   if (log) {
     source.setLog([log](const std::string& m) { *log << "lz: " << m << std::endl; });
+    mon_.setLog([log](const std::string& m) { *log << "lz: " << m << std::endl; });  // node exceptions, 1/s per node
   }
   const bool live = source.live();
   // Hands one event to the graph. Never blocks on graph work.
@@ -86,9 +125,23 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     if (ev.kind == capture::SourceEvent::Kind::Imu) {
       graph->submitImu(ev.imu);
     } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
+      // A pair that cannot be used is counted and skipped, and the controller hears ABORT at once
+      // with the reason (then as every heartbeat until a good frame comes).
+      const std::string bad = pairProblem(ev);
+      if (!bad.empty()) {
+        mon_.bad_frames.fetch_add(1);
+        if (!faulted || bad != last_bad) {
+          sink.setFault(bad);
+          if (log) *log << "lz: " << bad << std::endl;
+        }
+        last_bad = bad;
+        faulted = true;
+        return;
+      }
       if (faulted) {
         sink.clearFault();
         faulted = false;
+        last_bad.clear();
         if (log) *log << "lz: source delivers again, fault cleared" << std::endl;
       }
       graph->admission().offer(toFrame(ev));
@@ -148,19 +201,28 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         capture::SourceEvent ev;
         int64_t sensor0 = 0;
         bool first = true;
-        const int64_t wall0 = steadyNowNs();
+        int64_t wall0 = steadyNowNs();
+        int64_t last_sensor = 0;
         while (source.next(ev)) {
           if (live) {
             // A camera paces itself; its frames are never waited for (the entry drops, latest wins).
           } else if (cfg_.source.realtime) {
-            if (first) {
-              sensor0 = ev.t_sensor_ns;
-              first = false;
+            // Frames set the pace; the IMU samples before a frame go out as they come (at most a
+            // frame period early), so that an IMU clock that jumps cannot stall the stream.
+            if (ev.kind == capture::SourceEvent::Kind::Frame) {
+              const int64_t now = steadyNowNs();
+              int64_t due = wall0 + static_cast<int64_t>(static_cast<double>(ev.t_sensor_ns - sensor0) /
+                                                         cfg_.source.rate_scale);
+              if (first || ev.t_sensor_ns < last_sensor || due - now > kMaxPacingGapNs) {
+                // The start, or a clock that went back or leapt ahead: pace from here.
+                sensor0 = ev.t_sensor_ns;
+                wall0 = now;
+                due = now;
+                first = false;
+              }
+              last_sensor = ev.t_sensor_ns;
+              if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
             }
-            const int64_t due = wall0 + static_cast<int64_t>(static_cast<double>(ev.t_sensor_ns - sensor0) /
-                                                             cfg_.source.rate_scale);
-            const int64_t now = steadyNowNs();
-            if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
           } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
             // As fast as possible: a file is not a camera, so wait for room instead of dropping.
             while (graph->admission().inFlight() >= cfg_.runtime.max_in_flight) {

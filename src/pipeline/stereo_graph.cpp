@@ -30,14 +30,16 @@ FrameHeader headerOf(const StereoFrame& f) {
   h.t_ns = f.t_ns;
   h.t_sensor_ns = f.t_sensor_ns;
   h.truth = f.truth;
+  h.inject_stage_fault = f.inject_stage_fault;
   return h;
 }
+
 
 /// Times a stage and turns any exception into a frame error. work(out) fills out; it is skipped
 /// when an earlier stage already failed on this frame, or when the frame's deadline has passed (its
 /// ABORT is already out, so the work would be wasted).
 template <class Out, class Work>
-void runStage(LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&& work) {
+void runStage(const StageFault& fault, LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&& work) {
   const int64_t t0 = steadyNowNs();
   const int64_t cpu0 = threadCpuNs();
   mon.enter(s);
@@ -47,10 +49,15 @@ void runStage(LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&
   }
   if (out.hdr.error.empty()) {
     try {
+      if (out.hdr.inject_stage_fault && fault.stage == static_cast<int>(s)) {
+        mon.injected_faults.fetch_add(1, std::memory_order_relaxed);
+        if (!fault.stall) throw std::runtime_error("injected fault (faults.stage)");
+        std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(fault.stall_ms * 1000)));
+      }
       work(out);
     } catch (const std::exception& e) {
       out.hdr.error = fmt::format("{}: {}", stageName(s), e.what());
-      mon.error(s);
+      mon.error(s, fmt::format("frame {}: {}", out.hdr.seq, e.what()));
     }
   }
   mon.leave(s, t0, steadyNowNs(), nsToMs(threadCpuNs() - cpu0), static_cast<int64_t>(out.hdr.seq));
@@ -97,6 +104,11 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
     throw InputError(graph_file, "grid", e.what());
   }
   R_cam0_rect_ = rectifier_->geometry().R_cam0_rect();
+  for (int i = 0; i < static_cast<int>(Stage::kCount); ++i) {
+    if (cfg_.faults.stage == stageName(static_cast<Stage>(i))) stage_fault_.stage = i;
+  }
+  stage_fault_.stall = cfg_.faults.stage_fault == "stall";
+  stage_fault_.stall_ms = cfg_.faults.stall_ms;
   if (!cfg_.outputs.overlay_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(cfg_.outputs.overlay_dir, ec);
@@ -139,6 +151,17 @@ void StereoGraph::warmUp() {
   }
 }
 
+std::string StereoGraph::noAttitudeReason(int64_t t_sensor_ns) const {
+  const auto st = static_cast<ImuState>(imu_state_.load(std::memory_order_relaxed));
+  if (st == ImuState::NonFinite) return "imu: no attitude (IMU samples not finite: NaN or Inf)";
+  if (st == ImuState::NotIncreasing) return "imu: no attitude (IMU timestamps not increasing)";
+  const int64_t last = imu_last_t_ns_.load(std::memory_order_relaxed);
+  if (last == std::numeric_limits<int64_t>::min()) return "imu: no attitude (no IMU sample yet)";
+  const double dt_ms = static_cast<double>(t_sensor_ns - last) * 1e-6;
+  if (dt_ms < 0) return fmt::format("imu: no attitude (the IMU's time is {:.0f} ms ahead of the frame's)", -dt_ms);
+  return fmt::format("imu: no attitude (no IMU sample for {:.0f} ms)", dt_ms);
+}
+
 double StereoGraph::heightAt(int64_t t_sensor_ns) const {
   const double h = band_hint_m_.load(std::memory_order_acquire);
   const int64_t t_h = height_t_ns_.load(std::memory_order_relaxed);
@@ -165,7 +188,7 @@ void StereoGraph::build() {
         mon_.enterGraph();
         RectifiedMsg m;
         m.hdr = headerOf(f);
-        runStage(mon_, deadline_ns_, Stage::Rectify, m, [&](RectifiedMsg& out) {
+        runStage(stage_fault_, mon_, deadline_ns_, Stage::Rectify, m, [&](RectifiedMsg& out) {
           if (!f.left || !f.right || f.left->empty() || f.right->empty()) throw std::runtime_error("empty image");
           auto l = std::make_shared<cv::Mat>(), r = std::make_shared<cv::Mat>();
           rectifier_->rectify(*f.left, *f.right, *l, *r);
@@ -180,7 +203,7 @@ void StereoGraph::build() {
         DisparityMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
-        runStage(mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
+        runStage(stage_fault_, mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
           // Band hint: the last frame's footprint height, else the source's altitude (sim, replay).
           double hint = std::numeric_limits<double>::quiet_NaN();
           if (cfg_.matcher.band.enabled) {
@@ -222,10 +245,13 @@ void StereoGraph::build() {
         m.left_rect = in.left_rect;
         m.coarse_only = in.coarse_only;
         // A coarse-only frame runs even when late: it is the one that learns the height (cheap).
-        runStage(mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Cloud, m, [&](CloudMsg& out) {
+        runStage(stage_fault_, mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Cloud, m, [&](CloudMsg& out) {
           const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
           const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
-          if (!q) return;  // no attitude: the decision will be UNKNOWN
+          if (!q) {  // no attitude: the decision will be UNKNOWN, saying why
+            out.attitude_why = noAttitudeReason(in.hdr.t_sensor_ns);
+            return;
+          }
           out.attitude_ok = true;
           out.R_level_rect = levelFromRect(*q, R_cam0_rect_);
           out.cloud = std::make_shared<const terrain::PointCloud>(cloud_->build(*in.disparity, out.R_level_rect));
@@ -240,6 +266,7 @@ void StereoGraph::build() {
         m.left_rect = in.left_rect;
         m.R_level_rect = in.R_level_rect;
         m.attitude_ok = in.attitude_ok;
+        m.attitude_why = in.attitude_why;
         // The height for the next frames' band and regions: this frame's, NaN if it had no attitude
         // or no footprint points; a frame skipped upstream (expired, failed) leaves the last one.
         if (in.hdr.error.empty() && in.hdr.t_sensor_ns >= height_t_ns_.load(std::memory_order_relaxed)) {
@@ -247,7 +274,7 @@ void StereoGraph::build() {
           band_hint_m_.store(in.cloud ? in.cloud->footprint_median_height_m : std::numeric_limits<double>::quiet_NaN(),
                              std::memory_order_release);
         }
-        runStage(mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
+        runStage(stage_fault_, mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
           terrain::StereoVerdict v = terrain::evaluateFootprint(
@@ -269,7 +296,7 @@ void StereoGraph::build() {
       g_, serial, [this](const RectifiedMsg& in) {
         MonoMsg m;
         m.hdr = in.hdr;
-        runStage(mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
+        runStage(stage_fault_, mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
           // The footprint region: the last grid run's camera height and this frame's attitude (the
           // stereo branch runs beside this node, so its height for this frame is not known yet).
           std::vector<cv::Point2f> region;
@@ -305,6 +332,7 @@ void StereoGraph::build() {
         fusion::FusionInput fin;
         fin.stereo = st.verdict.get();
         fin.attitude_ok = st.attitude_ok;
+        fin.attitude_why = st.attitude_why;
         fin.stereo_error = st.hdr.error;
         fin.mono = mo.result.get();
         fin.mono_valid_frames = mo.valid_run;
@@ -401,7 +429,26 @@ void StereoGraph::build() {
       g_, serial, [this](const ImuSample& s) {
         const int64_t t0 = steadyNowNs();
         mon_.enter(Stage::Imu);
-        if (madgwick_.update(s)) attitude_.push(s.t_ns, madgwick_.q_world_body());
+        // Classify before the filter (it rejects silently) so that the decisions can say why there
+        // is no attitude, and restart on a clock that went back (a replay's, a camera's reset).
+        ImuState st = ImuState::Ok;
+        if (!s.gyro_rad_s.allFinite() || !s.accel_mps2.allFinite()) {
+          st = ImuState::NonFinite;
+          mon_.imu_nonfinite.fetch_add(1, std::memory_order_relaxed);
+        } else if (madgwick_.initialized() && s.t_ns < madgwick_.lastTimeNs() - kImuClockResetNs) {
+          mon_.imu_clock_resets.fetch_add(1, std::memory_order_relaxed);
+          madgwick_.reset();
+          attitude_.reset();
+        } else if (madgwick_.initialized() && s.t_ns <= madgwick_.lastTimeNs()) {
+          st = ImuState::NotIncreasing;
+          mon_.imu_not_increasing.fetch_add(1, std::memory_order_relaxed);
+        } else if (madgwick_.initialized() &&
+                   s.t_ns - madgwick_.lastTimeNs() > static_cast<int64_t>(cfg_.imu.madgwick.max_dt_s * 1e9)) {
+          mon_.imu_time_jumps.fetch_add(1, std::memory_order_relaxed);
+        }
+        if (st == ImuState::Ok && madgwick_.update(s)) attitude_.push(s.t_ns, madgwick_.q_world_body());
+        imu_state_.store(static_cast<int>(st), std::memory_order_relaxed);
+        if (st == ImuState::Ok) imu_last_t_ns_.store(s.t_ns, std::memory_order_relaxed);
         imu_queued_.fetch_sub(1);
         mon_.leave(Stage::Imu, nsToMs(steadyNowNs() - t0));
         return continue_msg();

@@ -61,7 +61,8 @@ TEST(FlightRecorder, CleanRunEndsWithEndLineAndTheNextRunRotatesIt) {
   EXPECT_EQ(readFlightLog(log + ".3").size(), 6u) << "the first run's log, two rotations later";
 }
 
-TEST(FlightRecorder, KillNineLosesNoCompleteLineAndIsRecognisedAsACrash) {
+/// One kill -9 of a child writing decisions flat out, once its log holds kill_at_bytes.
+void killNineOnce(size_t kill_at_bytes, size_t min_lines) {
   Dir d;
   const std::string log = (d.path / "flight.jsonl").string();
   const pid_t child = ::fork();
@@ -81,7 +82,7 @@ TEST(FlightRecorder, KillNineLosesNoCompleteLineAndIsRecognisedAsACrash) {
   // Kill it mid-run, once it has written a good number of lines.
   for (int i = 0; i < 500; ++i) {
     std::error_code ec;
-    if (fs::exists(log, ec) && fs::file_size(log, ec) > 200000) break;
+    if (fs::exists(log, ec) && fs::file_size(log, ec) > kill_at_bytes) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   ASSERT_EQ(::kill(child, SIGKILL), 0);
@@ -92,7 +93,7 @@ TEST(FlightRecorder, KillNineLosesNoCompleteLineAndIsRecognisedAsACrash) {
   bool torn = true;
   const auto lines = readFlightLog(log, &torn);
   EXPECT_FALSE(torn) << "every write(2) was a whole line";
-  ASSERT_GT(lines.size(), 1000u);
+  ASSERT_GT(lines.size(), min_lines);
   EXPECT_EQ(event(lines.front()), "start");
   for (size_t i = 1; i < lines.size(); ++i) {
     ASSERT_EQ(nlohmann::json::parse(lines[i])["seq"].get<int64_t>(), static_cast<int64_t>(i - 1)) << "no gap, no repeat";
@@ -107,6 +108,18 @@ TEST(FlightRecorder, KillNineLosesNoCompleteLineAndIsRecognisedAsACrash) {
   const auto fresh = readFlightLog(log);
   ASSERT_EQ(fresh.size(), 2u);
   EXPECT_TRUE(nlohmann::json::parse(fresh.front())["previous"]["crashed"].get<bool>());
+}
+
+TEST(FlightRecorder, KillNineLosesNoCompleteLineAndIsRecognisedAsACrash) { killNineOnce(200000, 1000); }
+
+TEST(FlightRecorder, KillNineTwentyTimesOutOfTwenty) {
+  // The bar: 20 kills at 20 different points (one to about 90 fsync intervals in) all leave
+  // a log that parses to its last whole line, with no gap, no repeat and no torn line.
+  for (int k = 0; k < 20; ++k) {
+    SCOPED_TRACE("kill " + std::to_string(k + 1) + " of 20");
+    killNineOnce(5000 + static_cast<size_t>(k) * 13331, 20);
+    if (HasFatalFailure()) return;
+  }
 }
 
 TEST(FlightRecorder, TornLastLineNeverParsesAndBadPathsNameTheFile) {

@@ -38,7 +38,7 @@ TEST(Runtime, InjectedDelayGivesDeadlineAbortsOnTime) {
     if (d.seq < 0) continue;
     ++frames;
     EXPECT_EQ(d.decision, Decision::Abort) << lz::pipeline::toJsonLine(d);
-    EXPECT_EQ(d.reason, "deadline") << lz::pipeline::toJsonLine(d);
+    EXPECT_EQ(d.reason.rfind("deadline", 0), 0u) << lz::pipeline::toJsonLine(d);
     EXPECT_LE(d.latency_ms, cfg.runtime.decision_deadline_ms + period_ms) << lz::pipeline::toJsonLine(d);
     EXPECT_GE(d.latency_ms, cfg.runtime.decision_deadline_ms - 1) << lz::pipeline::toJsonLine(d);
   }

@@ -24,6 +24,10 @@ struct SourceEvent {
   std::string error;                     ///< Kind::BadFrame / Fault: what was wrong
   int64_t t_capture_ns = 0;              ///< live sources: steady_clock when the frame was complete (0 = at hand-over)
   uint64_t frame_id = 0;                 ///< live sources: the left camera's frame id
+  /// Kind::Frame: the right image's sensor time when the source knows it apart (0 = the same as
+  /// t_sensor_ns). The runner rejects a pair further apart than runtime.max_pair_skew_ms.
+  int64_t t_right_sensor_ns = 0;
+  bool inject_stage_fault = false;       ///< fault injection: faults.stage fails on this frame
 };
 
 /// Where a live source writes what happens to its cameras (lost, reconnected); may be empty.

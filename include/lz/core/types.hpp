@@ -40,6 +40,7 @@ struct StereoFrame {
   std::shared_ptr<const cv::Mat> left;
   std::shared_ptr<const cv::Mat> right;
   FrameTruth truth;
+  bool inject_stage_fault = false;  ///< fault injection (pipeline::FaultConfig): the configured stage fails on it
 };
 
 }  // namespace lz

@@ -48,6 +48,7 @@ void validateFusionConfig(const FusionConfig& cfg);
 struct FusionInput {
   const terrain::StereoVerdict* stereo = nullptr;  ///< null = the stereo cue gave nothing (or is off)
   bool attitude_ok = true;                         ///< stereo: the cloud could be levelled
+  std::string attitude_why;                        ///< !attitude_ok: the reason ("" = "imu: no attitude")
   std::string stereo_error;                        ///< non-empty: a stereo-branch stage failed on this frame
   const mono::HomographyResult* mono = nullptr;    ///< null = the mono cue gave nothing (or is off)
   int mono_valid_frames = 0;                       ///< valid mono results in a row, this one included

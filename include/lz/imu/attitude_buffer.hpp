@@ -29,6 +29,9 @@ class AttitudeBuffer {
   std::optional<Eigen::Quaterniond> at(int64_t t_ns, int64_t tolerance_ns,
                                        int64_t max_gap_ns = std::numeric_limits<int64_t>::max()) const;
   int64_t newestTimeNs() const;   ///< 0 if empty
+  /// Writer only. Forgets every stored sample (a clock that went backwards); the next push starts
+  /// a new timeline. Readers see an empty buffer until then.
+  void reset();
   size_t capacity() const { return slots_.size(); }
 
  private:
@@ -41,6 +44,7 @@ class AttitudeBuffer {
   bool read(uint64_t k, int64_t& t, Eigen::Quaterniond& q) const;
   std::vector<Slot> slots_;
   std::atomic<uint64_t> count_{0};   // samples written
+  std::atomic<uint64_t> first_{0};   // samples before this index were forgotten by reset()
   int64_t last_pushed_t_ns_ = 0;     // writer only
 };
 

@@ -35,6 +35,9 @@ class MadgwickFilter {
   /// sample with init_from_accel it cannot initialise and returns false.
   bool update(const ImuSample& s);
   bool initialized() const { return initialized_; }
+  /// Forgets the attitude and the time: the next accepted sample initialises again.
+  void reset() { initialized_ = false; }
+  /// Sensor time of the last accepted sample (ns; meaningful once initialized).
   int64_t lastTimeNs() const { return last_t_ns_; }
   Eigen::Quaterniond q_world_body() const { return q_; }
   /// Attitude with roll/pitch such that the specific force accel_mps2 (body) maps to world +z, yaw 0.

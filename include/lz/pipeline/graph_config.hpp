@@ -10,6 +10,7 @@
 #include "lz/fusion/fusion_rules.hpp"
 #include "lz/imu/madgwick_filter.hpp"
 #include "lz/mono/homography_cue.hpp"
+#include "lz/pipeline/fault_injection.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/cloud_builder.hpp"
 #include "lz/stereo/disparity_band.hpp"
@@ -62,6 +63,7 @@ struct RuntimeConfig {
   double decision_deadline_ms = 150;  ///< a frame without a decision by capture + this gets ABORT
   double heartbeat_ms = 0;            ///< no decision for this long => ABORT "stale" (0 = the deadline)
   bool deterministic = false;         ///< one thread, every frame processed in order, no deadlines
+  double max_pair_skew_ms = 5;        ///< a pair whose left and right sensor times differ more is a bad frame
   double stats_period_ms = 1000;      ///< live stats line period on stderr (0 = off)
 };
 
@@ -88,6 +90,7 @@ struct GraphConfig {
   fusion::FusionConfig fusion;     ///< which cues run, and the rules that join them
   RuntimeConfig runtime;
   OutputsConfig outputs;
+  FaultConfig faults;            ///< fault injection (tests, drills); none by default
 };
 
 /// Loads and validates a graph file. Throws lz::InputError(file, key, expected).

@@ -5,6 +5,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -68,6 +69,11 @@ class LatencyMonitor {
   /// Track names for a TraceRecorder: the stage names in Stage order.
   static std::vector<std::string> traceTracks();
   void error(Stage s) { errors_[idx(s)].fetch_add(1, std::memory_order_relaxed); }
+  /// Counts an exception caught at stage s and logs it through setLog, at most once a second per
+  /// stage (the count of the ones not logged goes with the next line). Any thread.
+  void error(Stage s, const std::string& what);
+  /// Where error(s, what) logs ("" = nowhere). Set before the run; called under a lock.
+  void setLog(std::function<void(const std::string&)> log) { log_ = std::move(log); }
   void decision(double capture_to_decision_ms) { e2e_.add(capture_to_decision_ms); }
 
   /// Items handed to stage s but not yet started by it (for chain stages).
@@ -104,6 +110,14 @@ class LatencyMonitor {
   std::atomic<uint64_t> mono_region_frames{0};  ///< homography runs on the footprint region's grid and the coarse lattice outside it
   std::atomic<uint64_t> mono_points{0};         ///< grid points tracked by the homography node, summed over runs
   std::atomic<uint64_t> mono_runs{0};           ///< homography runs that tracked (mono_points / mono_runs = mean)
+  std::atomic<uint64_t> injected_faults{0};     ///< stage runs that threw or stalled by faults.stage
+  std::atomic<uint64_t> imu_nonfinite{0};       ///< IMU samples rejected: NaN or Inf
+  std::atomic<uint64_t> imu_not_increasing{0};  ///< IMU samples rejected: timestamp not after the last one
+  std::atomic<uint64_t> imu_time_jumps{0};      ///< IMU timestamps that leapt ahead past imu.madgwick max_dt_s
+  std::atomic<uint64_t> imu_clock_resets{0};    ///< IMU clock stepped back by more than 0.5 s: attitude restarted
+  std::atomic<uint64_t> pair_skew_rejects{0};   ///< frame pairs whose left and right times differ too much
+  std::atomic<uint64_t> pair_size_rejects{0};   ///< frame pairs whose images do not match the calibration's size
+  std::atomic<uint64_t> clock_backwards{0};     ///< frames whose sensor time went backwards (the clock was reset)
   std::atomic<uint64_t> imu_samples{0};
   std::atomic<uint64_t> imu_dropped{0};
   std::atomic<int> in_flight{0};              ///< the limiter's count
@@ -130,6 +144,10 @@ class LatencyMonitor {
   std::array<std::atomic<uint64_t>, kStages> started_{};
   std::array<std::atomic<uint64_t>, kStages> finished_{};
   std::array<std::atomic<uint64_t>, kStages> errors_{};
+  std::function<void(const std::string&)> log_;
+  std::mutex log_mu_;
+  std::array<int64_t, kStages> last_log_ns_{};     // under log_mu_
+  std::array<uint64_t, kStages> unlogged_{};       // under log_mu_
   std::array<std::atomic<int64_t>, kStages> max_queue_{};
   std::array<LatencySeries, kStages> series_;
   std::array<LatencySeries, kStages> cpu_;

@@ -22,6 +22,7 @@ struct FrameHeader {
   int64_t t_sensor_ns = 0;   ///< sensor clock
   FrameTruth truth;
   std::string error;         ///< non-empty: an earlier stage failed on this frame
+  bool inject_stage_fault = false;  ///< fault injection: faults.stage throws or stalls on this frame
 };
 
 /// rectify -> match
@@ -45,6 +46,7 @@ struct CloudMsg {
   std::shared_ptr<const terrain::PointCloud> cloud;  ///< level frame; null when no attitude
   Eigen::Matrix3d R_level_rect = Eigen::Matrix3d::Identity();
   bool attitude_ok = false;
+  std::string attitude_why;  ///< !attitude_ok: why (the IMU's state), for the decision's reason
   bool coarse_only = false;  ///< from DisparityMsg
 };
 
@@ -56,6 +58,7 @@ struct VerdictMsg {
   std::shared_ptr<const terrain::StereoVerdict> verdict;
   Eigen::Matrix3d R_level_rect = Eigen::Matrix3d::Identity();
   bool attitude_ok = false;
+  std::string attitude_why;  ///< from CloudMsg
   double height_m = std::nan("");
 };
 

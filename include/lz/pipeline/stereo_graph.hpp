@@ -41,6 +41,14 @@
 
 namespace lz::pipeline {
 
+/// faults.stage resolved: the Stage (as int; -1 = none) that throws or stalls on the frames the
+/// source marked (StereoFrame::inject_stage_fault).
+struct StageFault {
+  int stage = -1;
+  bool stall = false;
+  double stall_ms = 0;
+};
+
 class StereoGraph {
  public:
   static constexpr int kImuQueueCap = 1024;
@@ -84,6 +92,14 @@ class StereoGraph {
   static constexpr int64_t kHeightMaxAgeNs = 500'000'000;
   /// The last footprint height if measured within kHeightMaxAgeNs of t_sensor_ns, else NaN.
   double heightAt(int64_t t_sensor_ns) const;
+  /// The reason for a frame without attitude, from the IMU node's last sample.
+  std::string noAttitudeReason(int64_t t_sensor_ns) const;
+  enum class ImuState : int { Ok = 0, NonFinite, NotIncreasing };
+  std::atomic<int> imu_state_{0};  // ImuState of the last sample (imu node writes)
+  std::atomic<int64_t> imu_last_t_ns_{std::numeric_limits<int64_t>::min()};  // last accepted sample's time
+  /// An IMU sample this much older than the last accepted one: the clock was reset; restart the attitude.
+  static constexpr int64_t kImuClockResetNs = 500'000'000;
+  StageFault stage_fault_;
   /// Live mode: runs rectify, match and homography once on a synthetic image (nothing kept).
   void warmUp();
   std::unique_ptr<stereo::CloudBuilder> cloud_;
