@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <iostream>
+#include <opencv2/core.hpp>
 #include <thread>
 #include <time.h>
 
@@ -59,8 +60,9 @@ double meanMs(const LatencyMonitor& m, Stage s) { return m.stage(s).count > 0 ? 
 int main(int argc, char** argv) {
   CLI::App app{
       "lz-profile: per-node latency, throughput and the limits this machine allows, for a graph file.\n"
-      "Runs the graph twice: alone (one thread, one frame at a time: each stage's own cost) and live at\n"
-      "--rate. Prints the critical path and the throughput bound next to what the live run reached."};
+      "Runs the graph alone (one thread, one frame at a time: each stage's own latency), once more with\n"
+      "OpenCV on one thread (the CPU per frame), live at --rate, and as a plain sequential loop. Prints\n"
+      "the critical path and the throughput bound next to what the live run reached."};
   std::string graph_file, trace_path;
   std::vector<std::string> sets;
   int frames = 120;
@@ -101,14 +103,26 @@ int main(int argc, char** argv) {
     const double mono_chain = mono ? meanMs(a, Stage::Homography) : 0.0;
     const double critical_ms =
         meanMs(a, Stage::Rectify) + std::max(stereo_chain, mono_chain) + meanMs(a, Stage::Decide) + meanMs(a, Stage::Sink);
-    // CPU per frame: the process's CPU over the alone pass per decision. The stages' latencies alone
-    // would understate it: OpenCV runs its loops on threads of its own (2 on this machine), so a
-    // stage's wall time is less than the CPU it uses.
+    // CPU per frame: a third deterministic pass with OpenCV on one thread, so that every stage's
+    // work is on its node's thread and nothing else runs: the process's CPU per decision is then
+    // the stages' CPU summed, without the time OpenCV's idle workers spend spinning between loops
+    // (which, in the alone pass, made the bound lower than what the live run reached).
+    std::cerr << "lz-profile: CPU pass (" << frames << " frames, one thread, OpenCV on one thread)..." << std::endl;
+    Pass cpu_pass;
+    {
+      const int cv_threads = cv::getNumThreads();
+      cv::setNumThreads(1);
+      lz::pipeline::PipelineRunner serial(alone_cfg);
+      cpu_pass = runPass(alone_cfg, serial);
+      cv::setNumThreads(cv_threads);
+    }
     double stage_sum_ms = 0;
     for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Homography, Stage::Decide, Stage::Sink}) {
       stage_sum_ms += meanMs(a, s);
     }
     const double cpu_per_frame_ms =
+        cpu_pass.decisions > 0 ? 1000.0 * cpu_pass.cpu_s / static_cast<double>(cpu_pass.decisions) : 0.0;
+    const double alone_cpu_ms =
         alone_pass.decisions > 0 ? 1000.0 * alone_pass.cpu_s / static_cast<double>(alone_pass.decisions) : 0.0;
     const int cores = std::max(1, std::min<int>(cfg.runtime.threads, static_cast<int>(std::thread::hardware_concurrency())));
     const double bound_hz = cpu_per_frame_ms > 0 ? 1000.0 * cores / cpu_per_frame_ms : 0.0;
@@ -152,9 +166,10 @@ int main(int argc, char** argv) {
     std::cout << fmt::format("critical path (alone): {:.2f} ms = rectify {:.2f} + max(stereo {:.2f}, mono {:.2f}) + decide {:.2f} + sink {:.2f}\n",
                              critical_ms, meanMs(a, Stage::Rectify), stereo_chain, mono_chain, meanMs(a, Stage::Decide),
                              meanMs(a, Stage::Sink));
-    std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame (process CPU of the "
-                             "alone pass, OpenCV's threads included; the stages' latencies sum to {:.2f} ms)\n",
-                             bound_hz, cores, cpu_per_frame_ms, stage_sum_ms);
+    std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame (the stages' CPU "
+                             "summed: process CPU of a pass with OpenCV on one thread; the alone pass used {:.2f} ms, its "
+                             "stages' latencies sum to {:.2f} ms)\n",
+                             bound_hz, cores, cpu_per_frame_ms, alone_cpu_ms, stage_sum_ms);
     std::cout << fmt::format("sequential baseline: {:.2f} frames/s (plain loop, {} frames); graph / baseline {:.2f}\n",
                              base.framesPerSecond(), base.frames,
                              base.framesPerSecond() > 0 ? throughput / base.framesPerSecond() : 0.0);
