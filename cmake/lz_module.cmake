@@ -1,6 +1,8 @@
 # lz_module(<name> DEPS <targets...>)
 # Builds lz_<name> from src/<name>/*.cpp with include/ as its public include root.
-set(LZ_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wno-deprecated-enum-enum-conversion)
+set(LZ_WARNINGS -Wall -Wextra -Wpedantic -Werror -Wno-deprecated-enum-enum-conversion
+    # clang (the fuzz preset): the cloud builder's branch-free masks use & on bools on purpose.
+    $<$<CXX_COMPILER_ID:Clang>:-Wno-bitwise-instead-of-logical>)
 
 function(lz_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})

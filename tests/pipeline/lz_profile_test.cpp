@@ -46,10 +46,12 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_NE(out.find("plain loop, 16 frames"), std::string::npos) << "the baseline decides every frame\n" << out;
   EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
   // The critical path is at most the sum of all stages' latencies. (The bound's CPU per frame, the
-  // process's CPU, is not compared with latencies: on a loaded machine a stage waits for a core and
-  // its latency exceeds the CPU it uses; on an idle one OpenCV's threads make it the other way.)
+  // process's CPU with OpenCV on one thread, is not compared with latencies: on a loaded machine a
+  // stage waits for a core and its latency exceeds the CPU it uses.)
   const double cpu = figure(out, "/ ([0-9.]+) ms CPU per frame");
-  const double stage_sum = figure(out, "the stages' latencies sum to ([0-9.]+) ms");
+  const double stage_sum = figure(out, "its stages' latencies sum to ([0-9.]+) ms");
+  EXPECT_GT(figure(out, "the alone pass used ([0-9.]+) ms"), 0.0) << out;
+  EXPECT_NE(out.find("CPU pass (16 frames"), std::string::npos) << "the bound's own pass ran\n" << out;
   EXPECT_LE(critical, stage_sum + 0.05) << out;
   EXPECT_GT(cpu, 0.0) << out;
   const double cores = figure(out, "decisions/s = ([0-9]+) cores /");
