@@ -296,6 +296,10 @@ StereoCalibration readStereoCalibration(const std::string& path) {
       throw InputError(path, "file", "expected an OpenCV FileStorage YAML file (could not be parsed)");
   } catch (const cv::Exception& e) {
     throwParseError(path, e, line_offset);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. std::length_error from the parser (found by fuzzing)
+    throw InputError(path, "file", std::string("expected an OpenCV FileStorage YAML file (") + e.what() + ")");
   }
 
   try {
@@ -316,6 +320,10 @@ StereoCalibration readStereoCalibration(const std::string& path) {
     return c;
   } catch (const cv::Exception& e) {  // defensive: OpenCV accessor failures on odd nodes
     throw InputError(path, "syntax", std::string("unexpected OpenCV error: ") + e.what());
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path, "syntax", std::string("unexpected error reading the calibration: ") + e.what());
   }
 }
 

@@ -14,8 +14,6 @@
 namespace lz::pipeline {
 namespace {
 
-constexpr double kBig = 1e9;
-
 void bindAll(ConfigBinder& b, GraphConfig& g) {
   b.section("source", [&](ConfigBinder& c) {
     c.choice("type", g.source.type, {"sim", "euroc", "aravis", "side_by_side"},
@@ -222,6 +220,18 @@ YAML::Node parseYaml(const std::string& text, const std::string& file) {
 
 }  // namespace
 
+namespace {
+// Non-throwing: a path the OS refuses (too long, bad bytes) is simply not there (found by fuzzing).
+bool isFile(const std::string& p) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(p, ec);
+}
+bool isDir(const std::string& p) {
+  std::error_code ec;
+  return std::filesystem::is_directory(p, ec);
+}
+}  // namespace
+
 void finalizeGraphConfig(GraphConfig& g) {
   const std::string& f = g.file.empty() ? std::string("(defaults)") : g.file;
   if (g.matcher.matcher.num_disparities % 16 != 0) {
@@ -274,13 +284,13 @@ void finalizeGraphConfig(GraphConfig& g) {
   if (g.source.type == "side_by_side" && g.source.uvc.device.empty() && g.source.path.empty()) {
     throw InputError(f, "source.path", "expected a side-by-side video file, or source.uvc.device");
   }
-  if (g.source.type == "side_by_side" && g.source.uvc.device.empty() && !std::filesystem::is_regular_file(g.source.path)) {
+  if (g.source.type == "side_by_side" && g.source.uvc.device.empty() && !isFile(g.source.path)) {
     throw InputError(f, "source.path", "expected an existing side-by-side video file, got '" + g.source.path + "'");
   }
-  if (!g.calibration.path.empty() && !std::filesystem::is_regular_file(g.calibration.path)) {
+  if (!g.calibration.path.empty() && !isFile(g.calibration.path)) {
     throw InputError(f, "calibration.path", "expected an existing calibration file, got '" + g.calibration.path + "'");
   }
-  if (g.source.type == "euroc" && !std::filesystem::is_directory(g.source.path)) {
+  if (g.source.type == "euroc" && !isDir(g.source.path)) {
     throw InputError(f, "source.path", "expected an existing EuRoC folder, got '" + g.source.path + "'");
   }
   try {

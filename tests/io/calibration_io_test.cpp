@@ -13,6 +13,7 @@
 
 #include "io/io_test_util.hpp"
 #include "lz/core/error.hpp"
+#include "lz/io/kalibr.hpp"
 #include "lz/io/calibration_io.hpp"
 
 namespace {
@@ -280,3 +281,20 @@ TEST(CalibrationIo, RejectsOpenCvSampleFilesNamingMissingField) {
 }
 
 }  // namespace
+
+// Inputs the libFuzzer targets (tests/fuzz) crashed on, kept as regressions: each must give a
+// clear lz::InputError, never another exception.
+TEST(FuzzRegressions, CalibrationInputsThatCrashedGiveInputError) {
+  const std::filesystem::path dir = std::filesystem::path(LZ_SOURCE_DIR) / "tests/fuzz/corpus/calibration";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("crash-", 0) != 0) continue;
+    ++n;
+    try {
+      (void)lz::io::readAnyStereoCalibration(e.path().string());
+    } catch (const lz::InputError& err) {
+      EXPECT_EQ(err.file(), e.path().string());
+    }
+  }
+  EXPECT_GE(n, 1);
+}

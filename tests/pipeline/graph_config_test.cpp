@@ -2,7 +2,9 @@
 // lz-pipeline binary (exit code 2).
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "lz/core/error.hpp"
 #include "test_support.hpp"
@@ -173,3 +175,22 @@ TEST(GraphConfig, BinaryExitsTwoOnBadGraphFiles) {
 }
 
 }  // namespace
+
+// Graph files the libFuzzer target (tests/fuzz) crashed on, kept as regressions: load or
+// lz::InputError, never another exception.
+TEST(FuzzRegressions, GraphFilesThatCrashedLoadOrGiveInputError) {
+  const std::filesystem::path dir = std::filesystem::path(LZ_SOURCE_DIR) / "tests/fuzz/corpus/graph_config";
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("crash-", 0) != 0) continue;
+    ++n;
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    try {
+      (void)lz::pipeline::parseGraphConfig(text, "fuzz.yaml");
+    } catch (const lz::InputError& err) {
+      EXPECT_EQ(err.file(), "fuzz.yaml");
+    }
+  }
+  EXPECT_GE(n, 1);
+}
