@@ -20,7 +20,7 @@ status=0
 for n in "${targets[@]}"; do
   work="build-fuzz/corpus/$n"
   findings="build-fuzz/findings/$n"
-  rm -rf "$work" && mkdir -p "$work" "$findings"
+  rm -rf "$work" "$findings" && mkdir -p "$work" "$findings"
   cp tests/fuzz/corpus/"$n"/* "$work"/
   echo "== $n: ${secs} s"
   if ! "build-fuzz/tests/fuzz/lz_fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \

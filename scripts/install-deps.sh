@@ -3,6 +3,7 @@
 set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build ccache pkg-config git
+  clang libclang-rt-dev  # the libFuzzer targets (scripts/fuzz.sh)
   libtbb-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libfmt-dev
   libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev

@@ -270,6 +270,43 @@ bool startsWith(const std::string& s, size_t pos, const char* prefix) { return s
                                                e.func.empty() ? "" : " in ", e.func));
 }
 
+/// OpenCV 4.6's YAML parser never returns when a document's root collection ends before the end of
+/// the text on anything but "---": it skips three characters and then spins on a '-' (found by
+/// fuzzing: a root map indented by one space, then a line indented less, "- [-" or "---\n-"). That
+/// happens only after a dedent below the root's indentation or text after "...", so both are refused.
+void checkOpenCvYamlTerminates(const std::string& path, const std::string& text, int line_offset) {
+  int root_indent = -1;
+  bool after_end = false;
+  size_t pos = 0;
+  for (int line = 1 - line_offset; pos < text.size(); ++line) {
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) eol = text.size();
+    size_t col = pos;
+    while (col < eol && text[col] == ' ') ++col;
+    const size_t indent = col - pos;
+    const char c = col < eol ? text[col] : '\0';
+    const bool blank = c == '\0' || c == '\r' || c == '#' || (c == '%' && indent == 0);
+    if (!blank) {
+      if (root_indent > 0 && static_cast<int>(indent) < root_indent) {  // ends the document early
+        throw InputError(path, fmt::format("line {}", line),
+                         fmt::format("expected an indentation of at least {} spaces, the first key's (got {})",
+                                     root_indent, indent));
+      }
+      if (text.compare(col, 3, "---") == 0) {
+        root_indent = -1;  // a new document
+        after_end = false;
+      } else if (after_end) {
+        throw InputError(path, fmt::format("line {}", line), "expected \"---\" (a new document) after \"...\"");
+      } else if (text.compare(col, 3, "...") == 0) {
+        after_end = true;
+      } else if (root_indent < 0) {
+        root_indent = static_cast<int>(indent);
+      }
+    }
+    pos = eol + 1;
+  }
+}
+
 }  // namespace
 
 StereoCalibration readStereoCalibration(const std::string& path) {
@@ -289,6 +326,8 @@ StereoCalibration readStereoCalibration(const std::string& path) {
     text = "%YAML:1.0\n" + text;
     line_offset = 1;
   }
+
+  if (!startsWith(text, first, "<") && !startsWith(text, first, "{")) checkOpenCvYamlTerminates(path, text, line_offset);
 
   cv::FileStorage fs;
   try {

@@ -288,7 +288,8 @@ TEST(FuzzRegressions, CalibrationInputsThatCrashedGiveInputError) {
   const std::filesystem::path dir = std::filesystem::path(LZ_SOURCE_DIR) / "tests/fuzz/corpus/calibration";
   int n = 0;
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
-    if (e.path().filename().string().rfind("crash-", 0) != 0) continue;
+    const std::string name = e.path().filename().string();
+    if (name.rfind("crash-", 0) != 0 && name.rfind("timeout-", 0) != 0) continue;
     ++n;
     try {
       (void)lz::io::readAnyStereoCalibration(e.path().string());
@@ -296,5 +297,23 @@ TEST(FuzzRegressions, CalibrationInputsThatCrashedGiveInputError) {
       EXPECT_EQ(err.file(), e.path().string());
     }
   }
-  EXPECT_GE(n, 1);
+  EXPECT_GE(n, 3);
+}
+
+// OpenCV's YAML parser never returns on these (fuzzer timeouts); the pre-check names the line.
+TEST(FuzzRegressions, InputsThatHungOpenCvsParserAreLineErrors) {
+  const std::filesystem::path dir = std::filesystem::path(LZ_SOURCE_DIR) / "tests/fuzz/corpus/calibration";
+  // " a: 3\n- [-]\n": the root map ends at the dedent on line 3 (line 1 is the header).
+  // " L:0\n---\n-": no header (one is added), the root map ends at the "---" on line 2.
+  for (const auto& [name, line] : {std::pair<const char*, const char*>{"timeout-minimal.yaml", "line 3"},
+                                   {"timeout-minimal-2.yaml", "line 2"}}) {
+    const std::string path = (dir / name).string();
+    try {
+      (void)lz::io::readStereoCalibration(path);
+      ADD_FAILURE() << name << ": expected an InputError";
+    } catch (const lz::InputError& err) {
+      EXPECT_EQ(err.file(), path);
+      EXPECT_EQ(err.field(), line) << err.what();
+    }
+  }
 }
