@@ -248,9 +248,6 @@ void finalizeGraphConfig(GraphConfig& g) {
     throw InputError(f, "faults.to_s", fmt::format("expected a window end after faults.from_s ({}), got {}", g.faults.from_s,
                                                    g.faults.to_s));
   }
-  if (g.matcher.region.enabled && g.matcher.band.enabled) {
-    throw InputError(f, "matcher.region", "expected matcher.band off when matcher.region is on (one or the other)");
-  }
   if (g.grid.grid.cells_per_side % 2 != 0) {
     throw InputError(f, "grid.cells_per_side", "expected an even number (the footprint is centred on a cell corner)");
   }

@@ -214,8 +214,19 @@ void StereoGraph::build() {
           if (region_) {
             // The footprint region from the last grid run's height and this frame's attitude, as the
             // homography node's; unknown (the first frames) = the whole image at full resolution.
+            // The whole image at full resolution (low down, the region covers most of it): on the
+            // altitude's disparity band, when the band is on.
+            stereo::RegionMatch::WholeImage whole;
+            if (cfg_.matcher.band.enabled) {
+              whole = [&](const cv::Mat& l, const cv::Mat& r) {
+                auto b = banded_->compute(l, r, hint);
+                if (b.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
+                if (b.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
+                return std::move(b.disparity);
+              };
+            }
             auto res = region_->compute(*in.left_rect, *in.right_rect,
-                                        footprintPolygon(in.hdr.t_sensor_ns, cfg_.matcher.region.margin_m));
+                                        footprintPolygon(in.hdr.t_sensor_ns, cfg_.matcher.region.margin_m), whole);
             if (res.used_region) {
               mon_.region_frames.fetch_add(1, std::memory_order_relaxed);
               mon_.region_share_ppm.fetch_add(

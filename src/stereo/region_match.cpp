@@ -67,7 +67,7 @@ cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size 
 }
 
 RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& right,
-                                         const std::vector<cv::Point2f>& region) {
+                                         const std::vector<cv::Point2f>& region, const WholeImage& whole) {
   Result r;
   const cv::Size size = left.size();
   r.region = cv::Rect(0, 0, size.width, size.height);
@@ -75,7 +75,7 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   const cv::Rect crop = cfg_.enabled ? fineCrop(region, size, &box) : cv::Rect();
   const bool coarse_only = cfg_.enabled && cfg_.coarse_until_known && region.empty();
   if (!coarse_only && (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area())) {
-    r.disparity = fine_.compute(left, right);
+    r.disparity = whole ? whole(left, right) : fine_.compute(left, right);
     return r;
   }
   // The coarse pass over the whole image, upsampled to full size (disparities in full-size pixels).

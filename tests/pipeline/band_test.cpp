@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cstdio>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "lz/core/error.hpp"
@@ -55,9 +56,15 @@ BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
   return r;
 }
 
-BandRun run(const lz::pipeline::GraphConfig& cfg) {
-  auto src = lz::pipeline::makeSource(cfg);
-  return run(cfg, *src);
+/// Both configurations on the same frames, rendered once (they differ only in how frames are
+/// processed: b's source settings are a's).
+std::pair<BandRun, BandRun> runBoth(const lz::pipeline::GraphConfig& a, const lz::pipeline::GraphConfig& b) {
+  auto src = lz::pipeline::makeSource(a);
+  lz::test::RecordedSource rec(*src);
+  BandRun ra = run(a, rec);
+  rec.rewind();
+  BandRun rb = run(b, rec);
+  return {std::move(ra), std::move(rb)};
 }
 
 /// From frame `first` on (earlier ones: the region's coarse-only bootstrap, checked by the caller).
@@ -76,8 +83,7 @@ void expectSameDecisions(const BandRun& off, const BandRun& on, size_t first = 0
 }
 
 void expectBandChangesNothing(const std::vector<std::string>& sets, bool expect_banded = true) {
-  const BandRun off = run(descent(sets, false));
-  const BandRun on = run(descent(sets, true));
+  const auto [off, on] = runBoth(descent(sets, false), descent(sets, true));
   EXPECT_EQ(off.banded, 0u);
   EXPECT_EQ(off.fallbacks, 0u);
   std::printf("%zu frames: %llu banded, %llu fallbacks\n", on.decisions.size(),
@@ -103,8 +109,7 @@ void expectFallbackOnWrongHint(double scale) {
   // [13, 61), which still holds the ground.)
   const std::vector<std::string> sets = {"sim.scene.type=flat", "sim.scene.slope_deg=0", "source.max_frames=40",
                                          "matcher.band_hint_scale=" + std::to_string(scale)};
-  const BandRun off = run(descent(sets, false));
-  const BandRun on = run(descent(sets, true));
+  const auto [off, on] = runBoth(descent(sets, false), descent(sets, true));
   std::printf("hint x %.2f, %zu frames: %llu banded, %llu fallbacks\n", scale, on.decisions.size(),
               static_cast<unsigned long long>(on.banded), static_cast<unsigned long long>(on.fallbacks));
   EXPECT_GT(on.fallbacks, on.decisions.size() / 2);
@@ -114,16 +119,27 @@ void expectFallbackOnWrongHint(double scale) {
 TEST(Band, HintTooHighFallsBackAndChangesNoDecision) { expectFallbackOnWrongHint(5.0); }
 TEST(Band, HintTooLowFallsBackAndChangesNoDecision) { expectFallbackOnWrongHint(0.25); }
 
-void expectRegionChangesNothing(const std::string& scene) {
+/// band: the region together with the disparity band, which then narrows the whole-image matches
+/// low down (where the region covers more than region_max_share of the image).
+void expectRegionChangesNothing(const std::string& scene, bool band) {
   // 4 m -> 1.2 m: the region is a small part of the image high up and most of it low down.
   std::vector<std::string> sets = {"sim.scene.type=" + scene, "sim.trajectory.start_alt_m=4",
                                    "sim.trajectory.end_alt_m=1.2"};
-  const BandRun off = run(descent(sets, false));
+  const auto cfg_off = descent(sets, false);
   sets.push_back("matcher.region=true");
-  const BandRun on = run(descent(sets, false));
-  std::printf("%s: %zu frames, %llu with the footprint region at full resolution\n", scene.c_str(),
-              on.decisions.size(), static_cast<unsigned long long>(on.region));
+  const auto [off, on] = runBoth(cfg_off, descent(sets, band));
+  std::printf("%s: %zu frames, %llu with the footprint region at full resolution, %llu banded whole, %llu fallbacks\n",
+              scene.c_str(), on.decisions.size(), static_cast<unsigned long long>(on.region),
+              static_cast<unsigned long long>(on.banded), static_cast<unsigned long long>(on.fallbacks));
   EXPECT_EQ(off.region, 0u);
+  if (band) {
+    EXPECT_GT(on.banded, 3u) << "the band should narrow the whole-image matches low down";
+    // Each frame is one of: the bootstrap, a region frame, a banded or fallen-back whole frame, or the
+    // first whole frame (full range: the band's reference).
+    EXPECT_LE(on.bootstrap + on.region + on.banded + on.fallbacks + 1, on.decisions.size());
+  } else {
+    EXPECT_EQ(on.banded, 0u);
+  }
   EXPECT_GT(on.region, on.decisions.size() / 2) << "the region should be in use most of the descent";
   // Before a height is known (the first frame) only the coarse pass runs, and that frame is UNKNOWN.
   ASSERT_EQ(on.bootstrap, 1u);
@@ -132,8 +148,8 @@ void expectRegionChangesNothing(const std::string& scene) {
   expectSameDecisions(off, on, on.bootstrap);
 }
 
-TEST(Region, FlatDescentDecisionsUnchanged) { expectRegionChangesNothing("flat"); }
-TEST(Region, BoxDecisionsUnchanged) { expectRegionChangesNothing("box"); }
+TEST(Region, FlatDescentDecisionsUnchanged) { expectRegionChangesNothing("flat", false); }
+TEST(Region, WithTheBandBoxDecisionsUnchanged) { expectRegionChangesNothing("box", true); }
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {
   // Both cues: the footprint region's homography error decides once a height is known, and
@@ -141,9 +157,9 @@ void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::De
   std::vector<std::string> sets = {"runtime.deterministic=true", "sim.fps=8",          "fusion.cues=both",
                                    "sim.scene.type=" + scene,    "sim.trajectory.start_alt_m=3",
                                    "sim.trajectory.end_alt_m=1.2"};
-  const BandRun dense = run(lz::test::graphFrom("{}", sets));
+  const auto cfg_dense = lz::test::graphFrom("{}", sets);
   sets.push_back("mono.outside_step_px=40");
-  const BandRun coarse = run(lz::test::graphFrom("{}", sets));
+  const auto [dense, coarse] = runBoth(cfg_dense, lz::test::graphFrom("{}", sets));
   expectSameDecisions(dense, coarse);
   std::printf("%s: %zu frames, %llu of %llu homography runs with the coarse grid outside the footprint region\n",
               scene.c_str(), coarse.decisions.size(), static_cast<unsigned long long>(coarse.mono_region),
@@ -164,12 +180,9 @@ TEST(Region, ConfigKeysAreBoundAndRangeChecked) {
   EXPECT_EQ(cfg.matcher.region.coarse_scale, 4);
   EXPECT_FALSE(lz::test::graphFrom("{}").matcher.region.enabled) << "off by default";
   EXPECT_THROW(lz::test::graphFrom("matcher:\n  region_coarse_scale: 3\n"), lz::InputError);
-  try {
-    lz::test::graphFrom("matcher:\n  region: true\n  band: true\n");
-    FAIL() << "band and region together must be refused";
-  } catch (const lz::InputError& e) {
-    EXPECT_EQ(e.field(), "matcher.region");
-  }
+  // Together, the band narrows the whole-image matches (Region.WithTheBandBoxDecisionsUnchanged).
+  const auto both = lz::test::graphFrom("matcher:\n  region: true\n  band: true\n");
+  EXPECT_TRUE(both.matcher.region.enabled && both.matcher.band.enabled);
 }
 
 TEST(Band, ConfigKeysAreBoundAndRangeChecked) {

@@ -44,6 +44,36 @@ inline pipeline::GraphConfig graphFrom(const std::string& yaml, const std::vecto
   return pipeline::parseGraphConfig(yaml, "test.yaml", sets);
 }
 
+/// Records a source's whole stream once and replays it (images shared, not copied), so that two
+/// runs that differ only in how they process the frames see the very same input without rendering
+/// it twice. rewind() starts the replay over.
+class RecordedSource : public capture::Source {
+ public:
+  explicit RecordedSource(capture::Source& src) : calib_(src.calibration()), describe_("recorded " + src.describe()) {
+    capture::SourceEvent ev;
+    while (src.next(ev)) {
+      events_.push_back(ev);
+      frames_ += ev.kind == capture::SourceEvent::Kind::Frame;
+      ev = capture::SourceEvent{};
+    }
+  }
+  bool next(capture::SourceEvent& ev) override {
+    if (pos_ >= events_.size()) return false;
+    ev = events_[pos_++];
+    return true;
+  }
+  void rewind() { pos_ = 0; }
+  const StereoCalibration& calibration() const override { return calib_; }
+  size_t frameCount() const override { return frames_; }
+  std::string describe() const override { return describe_; }
+
+ private:
+  StereoCalibration calib_;
+  std::string describe_;
+  std::vector<capture::SourceEvent> events_;
+  size_t pos_ = 0, frames_ = 0;
+};
+
 /// A fresh empty temp folder, removed by the destructor.
 struct TempDir {
   std::filesystem::path path;

@@ -4,6 +4,7 @@
 // The footprint decides the landing, so its points keep the full resolution; the cells around it
 // only colour the overlay and feed the next frame's hints, and get the coarse map, upsampled.
 // Not thread-safe (one caller: the match node). Units: pixels of the rectified images.
+#include <functional>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -41,9 +42,15 @@ class RegionMatch {
   /// fine: the configured matcher (must outlive this object); full: its settings.
   RegionMatch(StereoMatcher& fine, const MatcherConfig& full, const RegionConfig& cfg);
 
+  /// Matches a whole image pair at full resolution (e.g. a BandedMatch on the altitude's band).
+  using WholeImage = std::function<Disparity(const cv::Mat& left, const cv::Mat& right)>;
+
   /// region: the footprint's outline in rectified-left pixels (any polygon); empty = not known yet,
   /// and then the whole image is matched coarse only (coarse_until_known) or at full resolution.
-  Result compute(const cv::Mat& left, const cv::Mat& right, const std::vector<cv::Point2f>& region);
+  /// whole: used instead of the fine matcher when the whole image is matched at full resolution
+  /// (region too large or missing the image); empty = the fine matcher's compute().
+  Result compute(const cv::Mat& left, const cv::Mat& right, const std::vector<cv::Point2f>& region,
+                 const WholeImage& whole = {});
 
   /// The full-resolution rectangle for an outline: its bounding box, widened by the matching window
   /// and (to the left) by the disparity range so that every pixel of the box sees the whole range,
