@@ -33,6 +33,13 @@ include(cmake/lz_module.cmake)
 lz_module(core    DEPS Eigen3::Eigen fmt::fmt opencv_core)
 lz_module(terrain DEPS lz_core opencv_imgproc)
 lz_module(sim     DEPS lz_core opencv_imgproc opencv_calib3d TBB::tbb)
+# The tsan preset: the simulator (test input, not the product) is built without TSan's
+# instrumentation, like the other libraries it uses; instrumented, its renderer makes every live
+# graph test 30x slower than its deadlines.
+option(LZ_SIM_WITHOUT_TSAN "build lz_sim without -fsanitize=thread" OFF)
+if(LZ_SIM_WITHOUT_TSAN)
+  target_compile_options(lz_sim PRIVATE -fno-sanitize=thread)
+endif()
 lz_module(io      DEPS lz_core opencv_imgcodecs yaml-cpp)
 lz_module(imu     DEPS lz_core)
 lz_module(stereo  DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d opencv_ximgproc)
