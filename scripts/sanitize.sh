@@ -28,4 +28,14 @@ else
 fi
 built=$(date +%s)
 ctest --preset "$kind" "$@"
+if [ "$kind" = asan ]; then
+  # Only UBSan's vptr check is recoverable (the rest abort the test). It does not halt, because its
+  # suppression of oneTBB's flow-graph downcast (tests/sanitizers/ubsan.supp) matches the freed
+  # task's dynamic type, which is not always readable; so any vptr report outside that header fails
+  # the run here.
+  if grep -h "runtime error:" "build-$kind"/Testing/Temporary/LastTest*.log | grep -v "oneapi/tbb/detail/_flow_graph_impl.h"; then
+    echo "sanitize.sh asan: UBSan reported the above outside oneTBB's flow-graph header" >&2
+    exit 1
+  fi
+fi
 echo "sanitize.sh $kind: build $((built - start)) s, tests $(($(date +%s) - built)) s"
