@@ -118,6 +118,13 @@ void ConfigBinder::section(const char* key, const std::function<void(ConfigBinde
 void ConfigBinder::finish() {
   if (mode_ != Mode::Load || !node_ || !node_.IsMap()) return;
   for (const auto& kv : node_) {
+    // A key that is not a scalar (YAML's "? [a, b]": found by fuzzing) has no name to look up.
+    if (!kv.first.IsScalar()) {
+      throw InputError(file_, path_.empty() ? std::string("(top level)") : path_,
+                       fmt::format("expected plain key names, got a {} as a key at line {}",
+                                   kv.first.IsMap() ? "map" : kv.first.IsSequence() ? "sequence" : "null",
+                                   kv.first.Mark().line + 1));
+    }
     const std::string k = kv.first.as<std::string>();
     if (!seen_.count(k)) {
       std::string known;

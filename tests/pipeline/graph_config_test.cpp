@@ -192,5 +192,19 @@ TEST(FuzzRegressions, GraphFilesThatCrashedLoadOrGiveInputError) {
       EXPECT_EQ(err.file(), "fuzz.yaml");
     }
   }
-  EXPECT_GE(n, 1);
+  EXPECT_GE(n, 2);
+}
+
+// A key that is not a scalar (YAML's complex key, "? [a, b]") threw yaml-cpp's bad conversion (fuzzing).
+TEST(FuzzRegressions, ComplexKeysAreAnInputErrorNamingTheSection) {
+  for (const auto& [yaml, field] : {std::pair<const char*, const char*>{"? [a, b]\n: 1\n", "(top level)"},
+                                    {"matcher:\n  ? [x]\n  : 2\n", "matcher"}}) {
+    try {
+      (void)lz::pipeline::parseGraphConfig(yaml, "k.yaml");
+      ADD_FAILURE() << yaml << ": expected an InputError";
+    } catch (const lz::InputError& err) {
+      EXPECT_EQ(err.file(), "k.yaml");
+      EXPECT_EQ(err.field(), field) << err.what();
+    }
+  }
 }
