@@ -3,6 +3,8 @@
 # time on a copy of its seed corpus in tests/fuzz/corpus/<name>/. A crash stops with its input in
 # build-fuzz/findings/<name>/; keep it in the corpus as a regression once fixed.
 #   scripts/fuzz.sh [seconds per target, default 60] [target names...]
+# LZ_FUZZ_RUNS=N (what .ci/run sets): instead of a time, N inputs per target from a fixed seed, so
+# that a run gives the same result on every machine (a time budget runs more inputs on a faster one).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs="${1:-60}"
@@ -29,8 +31,14 @@ for n in "${targets[@]}"; do
   findings="build-fuzz/findings/$n"
   rm -rf "$work" "$findings" && mkdir -p "$work" "$findings"
   cp tests/fuzz/corpus/"$n"/* "$work"/
-  echo "== $n: ${secs} s"
-  if ! "build-fuzz/tests/fuzz/lz_fuzz_$n" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 \
+  if [ -n "${LZ_FUZZ_RUNS:-}" ]; then
+    budget=(-runs="$LZ_FUZZ_RUNS" -seed=1)
+    echo "== $n: $LZ_FUZZ_RUNS inputs, seed 1"
+  else
+    budget=(-max_total_time="$secs")
+    echo "== $n: ${secs} s"
+  fi
+  if ! "build-fuzz/tests/fuzz/lz_fuzz_$n" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 \
       -artifact_prefix="$findings/" -print_final_stats=1 "$work" 2>&1 | tail -12; then
     status=1
   fi
