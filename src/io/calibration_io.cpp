@@ -292,6 +292,15 @@ void checkOpenCvYamlTerminates(const std::string& path, const std::string& text,
                          fmt::format("expected an indentation of at least {} spaces, the first key's (got {})",
                                      root_indent, indent));
       }
+      const bool marker = text.compare(col, 3, "---") == 0 || text.compare(col, 3, "...") == 0;
+      if (marker) {  // "---...-" spins too: OpenCV skips a "..." right after "---" and then the '-'
+        size_t rest = col + 3;
+        while (rest < eol && (text[rest] == ' ' || text[rest] == '\r')) ++rest;
+        if (rest < eol && text[rest] != '#') {
+          throw InputError(path, fmt::format("line {}", line),
+                           fmt::format("expected nothing after \"{}\" on its line", text.substr(col, 3)));
+        }
+      }
       if (text.compare(col, 3, "---") == 0) {
         root_indent = -1;  // a new document
         after_end = false;

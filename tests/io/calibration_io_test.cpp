@@ -297,7 +297,7 @@ TEST(FuzzRegressions, CalibrationInputsThatCrashedGiveInputError) {
       EXPECT_EQ(err.file(), e.path().string());
     }
   }
-  EXPECT_GE(n, 3);
+  EXPECT_GE(n, 5);
 }
 
 // OpenCV's YAML parser never returns on these (fuzzer timeouts); the pre-check names the line.
@@ -305,8 +305,10 @@ TEST(FuzzRegressions, InputsThatHungOpenCvsParserAreLineErrors) {
   const std::filesystem::path dir = std::filesystem::path(LZ_SOURCE_DIR) / "tests/fuzz/corpus/calibration";
   // " a: 3\n- [-]\n": the root map ends at the dedent on line 3 (line 1 is the header).
   // " L:0\n---\n-": no header (one is added), the root map ends at the "---" on line 2.
+  // "---...-\nT": OpenCV skips the "..." right after the "---", then spins on the '-'.
   for (const auto& [name, line] : {std::pair<const char*, const char*>{"timeout-minimal.yaml", "line 3"},
-                                   {"timeout-minimal-2.yaml", "line 2"}}) {
+                                   {"timeout-minimal-2.yaml", "line 2"},
+                                   {"timeout-minimal-3.yaml", "line 1"}}) {
     const std::string path = (dir / name).string();
     try {
       (void)lz::io::readStereoCalibration(path);
