@@ -211,20 +211,20 @@ void StereoGraph::build() {
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
           }
+          // The banded match (the full range when the band is off or cannot be used), counted.
+          auto banded = [&](const cv::Mat& l, const cv::Mat& r) {
+            auto b = banded_->compute(l, r, hint);
+            if (b.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
+            if (b.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
+            return std::move(b.disparity);
+          };
           if (region_) {
             // The footprint region from the last grid run's height and this frame's attitude, as the
             // homography node's; unknown (the first frames) = the whole image at full resolution.
             // The whole image at full resolution (low down, the region covers most of it): on the
             // altitude's disparity band, when the band is on.
             stereo::RegionMatch::WholeImage whole;
-            if (cfg_.matcher.band.enabled) {
-              whole = [&](const cv::Mat& l, const cv::Mat& r) {
-                auto b = banded_->compute(l, r, hint);
-                if (b.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
-                if (b.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
-                return std::move(b.disparity);
-              };
-            }
+            if (cfg_.matcher.band.enabled) whole = banded;
             auto res = region_->compute(*in.left_rect, *in.right_rect,
                                         footprintPolygon(in.hdr.t_sensor_ns, cfg_.matcher.region.margin_m), whole);
             if (res.used_region) {
@@ -237,10 +237,7 @@ void StereoGraph::build() {
             out.coarse_only = res.coarse_only;
             out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
           } else {
-            auto res = banded_->compute(*in.left_rect, *in.right_rect, hint);
-            if (res.banded) mon_.band_frames.fetch_add(1, std::memory_order_relaxed);
-            if (res.fell_back) mon_.band_fallbacks.fetch_add(1, std::memory_order_relaxed);
-            out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
+            out.disparity = std::make_shared<const stereo::Disparity>(banded(*in.left_rect, *in.right_rect));
           }
           if (cfg_.matcher.inject_delay_ms > 0) {
             std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(cfg_.matcher.inject_delay_ms * 1000)));
