@@ -10,6 +10,10 @@ sim:
 matcher:
   num_disparities: 64
   region: true       # the footprint region at full resolution, the rest of the image at 1/2
+  # Below 2.9 m the 1/2-resolution pass alone decides: the 1.5 m box (footprint plus margins) then spans
+  # at least 180 coarse px, more than the full-resolution box at the 6 m top (175 px), and the depth
+  # step is that of full resolution at twice the height. The match stops growing as the drone descends.
+  region_close_min_box_px: 180
 mono:
   outside_step_px: 40  # the footprint region's grid every 20 px, the rest of the image every 40 px
 runtime:

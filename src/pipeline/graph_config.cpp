@@ -100,6 +100,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
             "region: before a height is known, the coarse pass alone (that frame is UNKNOWN)");
     c.field("region_max_share", g.matcher.region.max_region_share, 0.01, 1,
             "region: match the whole image at full resolution when the region covers more of it than this");
+    c.field("region_close_min_box_px", g.matcher.region.close_min_box_px, 0, 65535,
+            "region: the coarse pass alone decides once the footprint box spans this many coarse pixels (0 = never)");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
   });
   b.section("imu", [&](ConfigBinder& c) {

@@ -132,6 +132,9 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
   if (const uint64_t n = region_bootstrap_frames.load()) {
     out += fmt::format("region matching: {} frames matched coarse only (no height yet; UNKNOWN)\n", n);
   }
+  if (const uint64_t n = region_close_frames.load()) {
+    out += fmt::format("region matching: {} frames matched coarse only (close: the footprint box wide enough at the coarse resolution)\n", n);
+  }
   if (const uint64_t n = region_frames.load()) {
     out += fmt::format("region matching: {} frames with the footprint region at full resolution (mean {:.0f}% of the image), the rest coarse\n",
                        n, 1e-4 * static_cast<double>(region_share_ppm.load()) / static_cast<double>(n));

@@ -220,9 +220,10 @@ void StereoGraph::build() {
           };
           if (region_) {
             // The footprint region from the last grid run's height and this frame's attitude, as the
-            // homography node's; unknown (the first frames) = the whole image at full resolution.
-            // The whole image at full resolution (low down, the region covers most of it): on the
-            // altitude's disparity band, when the band is on.
+            // homography node's; unknown (the first frames) = the coarse pass alone. Close to the
+            // ground, the coarse pass alone (region_close_min_box_px), or the whole image at full
+            // resolution (the region covers most of it): on the altitude's disparity band, when the
+            // band is on.
             stereo::RegionMatch::WholeImage whole;
             if (cfg_.matcher.band.enabled) whole = banded;
             auto res = region_->compute(*in.left_rect, *in.right_rect,
@@ -234,6 +235,7 @@ void StereoGraph::build() {
                   std::memory_order_relaxed);
             }
             if (res.coarse_only) mon_.region_bootstrap_frames.fetch_add(1, std::memory_order_relaxed);
+            if (res.close) mon_.region_close_frames.fetch_add(1, std::memory_order_relaxed);
             out.coarse_only = res.coarse_only;
             out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
           } else {

@@ -20,6 +20,10 @@ void validateRegionConfig(const RegionConfig& c) {
   if (!(c.max_region_share > 0 && c.max_region_share <= 1)) {
     throw InputError("matcher", "matcher.region_max_share", fmt::format("a share in (0, 1], got {}", c.max_region_share));
   }
+  if (!(c.close_min_box_px >= 0 && c.close_min_box_px <= 65535)) {
+    throw InputError("matcher", "matcher.region_close_min_box_px",
+                     fmt::format("a pixel count in [0, 65535] (0 = off), got {}", c.close_min_box_px));
+  }
 }
 
 MatcherConfig coarseMatcherConfig(const MatcherConfig& full, int scale) {
@@ -74,7 +78,9 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   cv::Rect box;
   const cv::Rect crop = cfg_.enabled ? fineCrop(region, size, &box) : cv::Rect();
   const bool coarse_only = cfg_.enabled && cfg_.coarse_until_known && region.empty();
-  if (!coarse_only && (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area())) {
+  const bool close = cfg_.enabled && cfg_.close_min_box_px > 0 && !crop.empty() &&
+                     std::min(box.width, box.height) >= cfg_.close_min_box_px * cfg_.coarse_scale;
+  if (!coarse_only && !close && (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area())) {
     r.disparity = whole ? whole(left, right) : fine_.compute(left, right);
     return r;
   }
@@ -88,8 +94,9 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   cv::resize(coarse.disp_px, r.disparity.disp_px, size, 0, 0, cv::INTER_NEAREST);
   r.disparity.disp_px *= static_cast<double>(size.width) / small.width;
   cv::resize(coarse.valid, r.disparity.valid, size, 0, 0, cv::INTER_NEAREST);
-  if (coarse_only) {
-    r.coarse_only = true;
+  if (coarse_only || close) {
+    r.coarse_only = coarse_only;
+    r.close = close;
     return r;
   }
   // The full-resolution pass over the crop; its box (where the whole range was searched) replaces

@@ -40,7 +40,7 @@ std::string reasonClass(const std::string& reason) {
 
 struct BandRun {
   std::vector<DecisionRecord> decisions;
-  uint64_t banded = 0, fallbacks = 0, region = 0, bootstrap = 0, mono_region = 0, mono_runs = 0;
+  uint64_t banded = 0, fallbacks = 0, region = 0, bootstrap = 0, close = 0, mono_region = 0, mono_runs = 0;
 };
 
 BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
@@ -51,6 +51,7 @@ BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
   r.fallbacks = runner.monitor().band_fallbacks;
   r.region = runner.monitor().region_frames;
   r.bootstrap = runner.monitor().region_bootstrap_frames;
+  r.close = runner.monitor().region_close_frames;
   r.mono_region = runner.monitor().mono_region_frames;
   r.mono_runs = runner.monitor().mono_runs;
   return r;
@@ -150,6 +151,27 @@ void expectRegionChangesNothing(const std::string& scene, bool band) {
 
 TEST(Region, FlatDescentDecisionsUnchanged) { expectRegionChangesNothing("flat", false); }
 TEST(Region, WithTheBandBoxDecisionsUnchanged) { expectRegionChangesNothing("box", true); }
+
+/// region_close_min_box_px: low down, the coarse pass alone decides, and nothing changes.
+void expectCloseCoarseChangesNothing(const std::string& scene) {
+  // 4 m -> 1.2 m: 180 coarse px = the 1.5 m box (footprint plus margins) at 2.9 m on the default rig.
+  std::vector<std::string> sets = {"sim.scene.type=" + scene, "sim.trajectory.start_alt_m=4",
+                                   "sim.trajectory.end_alt_m=1.2"};
+  const auto cfg_off = descent(sets, false);
+  sets.insert(sets.end(), {"matcher.region=true", "matcher.region_close_min_box_px=180"});
+  const auto [off, on] = runBoth(cfg_off, descent(sets, false));
+  std::printf("%s: %zu frames: %llu region, %llu close (coarse alone), %llu bootstrap\n", scene.c_str(),
+              on.decisions.size(), static_cast<unsigned long long>(on.region), static_cast<unsigned long long>(on.close),
+              static_cast<unsigned long long>(on.bootstrap));
+  EXPECT_EQ(off.close, 0u);
+  EXPECT_GT(on.close, on.decisions.size() / 3) << "the lower part of the descent should be coarse alone";
+  EXPECT_GT(on.region, on.decisions.size() / 4) << "and the upper part the region at full resolution";
+  ASSERT_EQ(on.bootstrap, 1u);
+  expectSameDecisions(off, on, on.bootstrap);
+}
+
+TEST(Region, CloseToTheGroundBoxDecisionsUnchanged) { expectCloseCoarseChangesNothing("box"); }
+TEST(Region, CloseToTheGroundStepsDecisionsUnchanged) { expectCloseCoarseChangesNothing("steps"); }
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {
   // Both cues: the footprint region's homography error decides once a height is known, and

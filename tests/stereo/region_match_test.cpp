@@ -119,6 +119,30 @@ TEST_F(RegionMatchTest, WholeImageWhenTheRegionIsLargeOrOffTheImage) {
   EXPECT_FALSE(disabled.compute(p.left, p.right, square(600, 250, 300)).used_region);
 }
 
+TEST_F(RegionMatchTest, CloseToTheGroundTheCoarsePassAloneDecidesOnceTheBoxIsWideEnough) {
+  RegionConfig rc = enabled();
+  rc.close_min_box_px = 150;  // the box's shorter side must span 150 coarse = 300 full-resolution pixels
+  RegionMatch close(bm, cfg, rc);
+  const auto coarse_only = rm.compute(p.left, p.right, {});  // the coarse pass alone, for comparison
+  const auto wide = close.compute(p.left, p.right, square(400, 150, 320));  // 321 x 321 px
+  EXPECT_TRUE(wide.close);
+  EXPECT_FALSE(wide.coarse_only) << "not the bootstrap: this frame may vouch for the footprint";
+  EXPECT_FALSE(wide.used_region);
+  EXPECT_EQ(wide.region, cv::Rect(0, 0, 1280, 720));
+  EXPECT_EQ(cv::countNonZero(wide.disparity.disp_px != coarse_only.disparity.disp_px), 0) << "the coarse map itself";
+  EXPECT_GT(shareNear(wide.disparity, cv::Rect(400, 150, 320, 320), 40.0f, 2.1f), 0.9);
+  // One pixel short of 300 on a side: the region at full resolution, as without the option.
+  const auto narrow = close.compute(p.left, p.right, square(400, 150, 298));  // 299 x 299 px
+  EXPECT_FALSE(narrow.close);
+  EXPECT_TRUE(narrow.used_region);
+  // Clipped by the image: the box inside the image is what counts (here 1280 x 200).
+  EXPECT_FALSE(close.compute(p.left, p.right, {{-100, 520}, {1400, 520}, {1400, 900}, {-100, 900}}).close);
+  // Off by default.
+  EXPECT_FALSE(rm.compute(p.left, p.right, square(400, 150, 320)).close);
+  rc.close_min_box_px = -1;
+  EXPECT_THROW(lz::stereo::validateRegionConfig(rc), lz::InputError);
+}
+
 TEST(RegionMatch, CoarseSettingsKeepTheDepthRange) {
   MatcherConfig full = bm64();
   full.min_disparity = 8;

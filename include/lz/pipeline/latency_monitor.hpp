@@ -106,6 +106,7 @@ class LatencyMonitor {
   std::atomic<uint64_t> band_fallbacks{0};     ///< banded results rejected and rerun on the full range
   std::atomic<uint64_t> region_frames{0};      ///< frames matched on the footprint region (the rest coarse)
   std::atomic<uint64_t> region_bootstrap_frames{0};  ///< frames matched coarse only: no height known yet
+  std::atomic<uint64_t> region_close_frames{0};  ///< frames matched coarse only: close, the footprint box wide enough
   std::atomic<uint64_t> region_share_ppm{0};   ///< sum over those frames of the region's image share, parts per million
   std::atomic<uint64_t> mono_region_frames{0};  ///< homography runs on the footprint region's grid and the coarse lattice outside it
   std::atomic<uint64_t> mono_points{0};         ///< grid points tracked by the homography node, summed over runs

@@ -22,6 +22,12 @@ struct RegionConfig {
   /// full-resolution match of the whole image; that frame cannot vouch for the footprint. false =
   /// the whole image at full resolution then.
   bool coarse_until_known = true;
+  /// Close to the ground: when the footprint box, at 1/coarse_scale resolution, still spans at least
+  /// this many pixels on its shorter side, the coarse pass alone matches the whole image and decides
+  /// (0 = never). Matching at 1/s resolution from height h samples the ground and resolves depth as
+  /// full resolution does from s*h, so a box at least as wide as the full-resolution one at the top of
+  /// the descent loses nothing the top already trusted; the cost stops growing as the drone descends.
+  int close_min_box_px = 0;
 };
 
 /// Throws lz::InputError("matcher", "matcher.region_<key>", expected) for a bad field.
@@ -37,6 +43,7 @@ class RegionMatch {
     cv::Rect region;       ///< the full-resolution rectangle (the whole image when used_region is false)
     bool used_region = false;  ///< false: one full-resolution pass over the whole image, or coarse_only
     bool coarse_only = false;  ///< no region was given (coarse_until_known): the coarse pass alone, upsampled
+    bool close = false;        ///< close_min_box_px: the coarse pass alone decides (the box is wide enough)
   };
 
   /// fine: the configured matcher (must outlive this object); full: its settings.
