@@ -147,7 +147,7 @@ void BM_Rectify(benchmark::State& st) {
   st.SetLabel("parallel_lr");
 }
 
-const char* const kMatchers[] = {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc"};
+const char* const kMatchers[] = {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc", "elas"};
 
 void BM_Match(benchmark::State& st) {
   Scene& s = sceneOf(st);
@@ -284,7 +284,7 @@ void resolutions(benchmark::internal::Benchmark* b) {
 void matcherArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"w", "h", "matcher"});
   for (const auto& r : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{2208, 1242}}) {
-    for (int m = 0; m < 4; ++m) b->Args({r.first, r.second, m});
+    for (int m = 0; m < 5; ++m) b->Args({r.first, r.second, m});
   }
 }
 

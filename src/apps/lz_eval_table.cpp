@@ -74,6 +74,7 @@ std::string matcherLabel(const std::string& m) {
   if (m == "bm_wls_lrc") return "BM + WLS + LRC";
   if (m == "sgbm") return "SGBM";
   if (m == "sgbm_wls_lrc") return "SGBM + WLS + LRC";
+  if (m == "elas") return "ELAS";
   return m;
 }
 

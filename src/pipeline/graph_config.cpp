@@ -10,6 +10,7 @@
 #include "lz/core/error.hpp"
 #include "lz/pipeline/config_binder.hpp"
 #include "lz/pipeline/sim_config_binding.hpp"
+#include "lz/stereo/elas_matcher.hpp"
 
 namespace lz::pipeline {
 namespace {
@@ -70,7 +71,7 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
   });
   b.section("matcher", [&](ConfigBinder& c) {
     auto& m = g.matcher.matcher;
-    c.choice("type", m.type, {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc"}, "stereo matcher");
+    c.choice("type", m.type, {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc", "elas"}, "stereo matcher");
     c.field("num_disparities", m.num_disparities, 16, 256, "search range (multiple of 16)");
     c.field("min_disparity", m.min_disparity, 0, 256, "smallest disparity searched");
     c.field("block_size", m.block_size, 5, 51, "matching window (odd)");
@@ -87,6 +88,30 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("wls_sigma", m.wls_sigma, 0.01, 100, "WLS edge sensitivity (wls types)");
     c.field("lrc_max_diff_px", m.lrc_max_diff_px, 0, 64, "left-right check tolerance in pixels (wls types)");
     c.field("min_confidence", m.min_confidence, 0, 254, "minimum WLS confidence 0..255 for a valid pixel (wls types)");
+    c.section("elas", [&](ConfigBinder& e) {
+      auto& x = m.elas;
+      e.choice("preset", x.preset, {"robotics", "middlebury"}, "LIBELAS's settings, before the keys below");
+      if (e.loading()) x = stereo::elasPreset(x.preset);
+      e.field("support_threshold", x.support_threshold, 0.01, 1, "support point: best < this * second-best energy");
+      e.field("support_texture", x.support_texture, 0, 10000, "support point: minimum descriptor texture");
+      e.field("candidate_step", x.candidate_step, 1, 64, "support points tried every this many px");
+      e.field("incon_window", x.incon_window, 0, 32, "inconsistency check: half window (grid steps)");
+      e.field("incon_threshold", x.incon_threshold, 0, 256, "inconsistency check: similar disparity (px)");
+      e.field("incon_min_support", x.incon_min_support, 0, 10000, "inconsistency check: supporters needed");
+      e.field("add_corners", x.add_corners, "add the image corners as support points");
+      e.field("grid_size", x.grid_size, 4, 512, "candidate-disparity grid cell (px)");
+      e.field("beta", x.beta, 1e-6, 1e6, "image likelihood weight against the plane prior");
+      e.field("gamma", x.gamma, 1e-6, 1e6, "plane prior outlier constant");
+      e.field("sigma", x.sigma, 0.01, 100, "plane prior std dev (px)");
+      e.field("sradius", x.sradius, 0, 32, "disparities searched around the plane");
+      e.field("match_texture", x.match_texture, 0, 10000, "dense match: minimum descriptor texture");
+      e.field("lr_threshold", x.lr_threshold, 0, 64, "left-right check tolerance (px)");
+      e.field("speckle_sim_threshold", x.speckle_sim_threshold, 0, 64, "speckle removal: connected within (px)");
+      e.field("speckle_size", x.speckle_size, 0, 1000000, "speckle removal: smaller segments invalid (0 = off)");
+      e.field("ipol_gap_width", x.ipol_gap_width, 0, 1000000, "interpolate gaps up to this wide (>= 1000: all)");
+      e.choice("filter", x.filter, {"none", "median", "adaptive_mean"}, "final filter");
+      e.field("subpixel", x.subpixel, "parabola sub-pixel refinement (LIBELAS: integer disparities)");
+    });
     c.field("band", g.matcher.band.enabled, "search only the disparity band the altitude hint allows (bm, sgbm)");
     c.field("band_obstacle_m", g.matcher.band.obstacle_m, 0, 100, "band covers obstacles up to this height");
     c.field("band_below_m", g.matcher.band.below_m, 0, 100, "band covers ground this far below the hint");

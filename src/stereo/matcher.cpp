@@ -5,6 +5,7 @@
 
 #include "lz/core/error.hpp"
 #include "lz/stereo/block_matcher.hpp"
+#include "lz/stereo/elas_matcher.hpp"
 #include "lz/stereo/sgbm_matcher.hpp"
 #include "lz/stereo/wls_matcher.hpp"
 
@@ -19,8 +20,8 @@ void require(bool ok, const char* key, const std::string& expected) {
 }  // namespace
 
 void validateMatcherConfig(const MatcherConfig& c) {
-  require(c.type == "bm" || c.type == "bm_wls_lrc" || c.type == "sgbm" || c.type == "sgbm_wls_lrc", "type",
-          "one of: bm, bm_wls_lrc, sgbm, sgbm_wls_lrc");
+  require(c.type == "bm" || c.type == "bm_wls_lrc" || c.type == "sgbm" || c.type == "sgbm_wls_lrc" || c.type == "elas",
+          "type", "one of: bm, bm_wls_lrc, sgbm, sgbm_wls_lrc, elas");
   require(c.num_disparities >= 16 && c.num_disparities <= 256 && c.num_disparities % 16 == 0, "num_disparities",
           "a multiple of 16 in [16, 256]");
   require(c.min_disparity >= 0 && c.min_disparity <= 256, "min_disparity", "an integer in [0, 256]");
@@ -50,7 +51,8 @@ std::unique_ptr<StereoMatcher> makeMatcher(const MatcherConfig& cfg) {
   if (cfg.type == "sgbm") return std::make_unique<SgbmMatcher>(cfg);
   if (cfg.type == "bm_wls_lrc") return std::make_unique<WlsMatcher>(cfg, BlockMatcher(cfg).cvMatcher(), cfg.type);
   if (cfg.type == "sgbm_wls_lrc") return std::make_unique<WlsMatcher>(cfg, SgbmMatcher(cfg).cvMatcher(), cfg.type);
-  throw InputError("matcher", "matcher.type", "one of: bm, bm_wls_lrc, sgbm, sgbm_wls_lrc");
+  if (cfg.type == "elas") return std::make_unique<ElasMatcher>(cfg, cfg.elas);
+  throw InputError("matcher", "matcher.type", "one of: bm, bm_wls_lrc, sgbm, sgbm_wls_lrc, elas");
 }
 
 }  // namespace lz::stereo

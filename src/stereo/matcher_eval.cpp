@@ -8,7 +8,7 @@
 namespace lz::stereo {
 
 const std::vector<std::string>& evaluatedMatchers() {
-  static const std::vector<std::string> kMatchers = {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc"};
+  static const std::vector<std::string> kMatchers = {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc", "elas"};
   return kMatchers;
 }
 

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -24,7 +25,7 @@ TEST(LzEval, StereoJsonOnAloe) {
   const int rc = runCommand(binary("lz-eval") + aloeArgs() + " --matcher all --max-disp 128 --runs 1 --json", out);
   ASSERT_EQ(rc, 0) << out;
   const auto j = nlohmann::json::parse(out);
-  ASSERT_EQ(j["matchers"].size(), 4u);
+  ASSERT_EQ(j["matchers"].size(), 5u);
   EXPECT_EQ(j["max_disp"], 128);
   std::map<std::string, double> bad4;
   for (const auto& m : j["matchers"]) {
@@ -38,6 +39,25 @@ TEST(LzEval, StereoJsonOnAloe) {
   EXPECT_LT(bad4["sgbm"], bad4["bm"] - 5);
   EXPECT_LE(bad4["bm_wls_lrc"], bad4["bm"]);
   EXPECT_LE(bad4["sgbm_wls_lrc"], bad4["sgbm"]);
+}
+
+TEST(LzEval, ElasBeatsSgbmOnAloeByAQuarter) {
+  // Issue 9: the paper's table has LIBELAS below SGBM; bad-4 at least 25% lower (relative), with
+  // LIBELAS's own Middlebury setting, under the same measurement as SGBM.
+  std::string out;
+  const int rc = runCommand(binary("lz-eval") + aloeArgs() +
+                                " -m sgbm -m elas --set matcher.elas.preset=middlebury --max-disp 128 --runs 1 --json",
+                            out);
+  ASSERT_EQ(rc, 0) << out;
+  const auto j = nlohmann::json::parse(out);
+  std::map<std::string, nlohmann::json> by;
+  for (const auto& m : j["matchers"]) by[m["name"]] = m;
+  ASSERT_TRUE(by.count("elas") && by.count("sgbm")) << out;
+  const double e = by["elas"]["bad4_pct"], s = by["sgbm"]["bad4_pct"];
+  std::printf("Aloe bad-4: ELAS %.2f %% (bad-2 %.2f %%, density %.2f %%), SGBM %.2f %% (bad-2 %.2f %%, density %.2f %%): %.1f %% lower\n", e,
+              by["elas"]["bad2_pct"].get<double>(), by["elas"]["density_pct"].get<double>(), s,
+              by["sgbm"]["bad2_pct"].get<double>(), by["sgbm"]["density_pct"].get<double>(), 100 * (1 - e / s));
+  EXPECT_LE(e, 0.75 * s);
 }
 
 TEST(LzEval, StereoTableOneLinePerMatcher) {
@@ -74,7 +94,7 @@ TEST(LzEval, BadInputExitsTwoWithAClearMessage) {
             2);
   EXPECT_NE(out.find("size"), std::string::npos) << out;
   // Unknown matcher, bad search range, missing required option, bad override.
-  EXPECT_EQ(runCommand(binary("lz-eval") + aloeArgs() + " --matcher elas", out), 2);
+  EXPECT_EQ(runCommand(binary("lz-eval") + aloeArgs() + " --matcher census", out), 2);
   EXPECT_NE(out.find("--matcher"), std::string::npos) << out;
   EXPECT_EQ(runCommand(binary("lz-eval") + aloeArgs() + " --max-disp 100", out), 2);
   EXPECT_NE(out.find("num_disparities"), std::string::npos) << out;

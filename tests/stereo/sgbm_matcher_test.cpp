@@ -99,7 +99,7 @@ TEST(SgbmMatcher, BadInputImagesThrow) {
 }
 
 TEST(MakeMatcher, AllTypesAndNewKeysAreValidated) {
-  for (const std::string t : {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc"}) {
+  for (const std::string t : {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc", "elas"}) {
     MatcherConfig c;
     c.type = t;
     auto m = lz::stereo::makeMatcher(c);
@@ -113,7 +113,7 @@ TEST(MakeMatcher, AllTypesAndNewKeysAreValidated) {
     return lz::test::rejectedKey(c);
   };
   EXPECT_EQ(with([](MatcherConfig&) {}), "no error");
-  EXPECT_EQ(with([](MatcherConfig& c) { c.type = "elas"; }), "matcher.type");
+  EXPECT_EQ(with([](MatcherConfig& c) { c.type = "census"; }), "matcher.type");
   EXPECT_EQ(with([](MatcherConfig& c) { c.sgbm_mode = "fast"; }), "matcher.sgbm_mode");
   EXPECT_EQ(with([](MatcherConfig& c) { c.p1 = -1; }), "matcher.p1");
   EXPECT_EQ(with([](MatcherConfig& c) { c.p2 = -1; }), "matcher.p2");

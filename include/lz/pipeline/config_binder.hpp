@@ -36,6 +36,8 @@ class ConfigBinder {
   /// Load mode: throws lz::InputError for any key in this mapping that no field() consumed.
   void finish();
   std::string keyPath(const char* key) const;
+  /// True in Load mode (e.g. to apply a preset between a key and the keys that override it).
+  bool loading() const { return mode_ == Mode::Load; }
   const std::string& file() const { return file_; }
 
  private:

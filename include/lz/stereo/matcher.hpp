@@ -6,6 +6,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "lz/stereo/elas_config.hpp"
+
 namespace lz::stereo {
 
 struct Disparity {
@@ -14,7 +16,7 @@ struct Disparity {
 };
 
 struct MatcherConfig {
-  std::string type = "bm";        ///< bm, bm_wls_lrc, sgbm or sgbm_wls_lrc (elas later)
+  std::string type = "bm";        ///< bm, bm_wls_lrc, sgbm, sgbm_wls_lrc or elas
   int num_disparities = 96;       ///< search range, multiple of 16
   int min_disparity = 0;          ///< smallest disparity searched
   int block_size = 15;            ///< odd, 5..51
@@ -33,6 +35,7 @@ struct MatcherConfig {
   double wls_sigma = 1.5;         ///< WLS edge sensitivity to the left image (smaller = sharper edges)
   double lrc_max_diff_px = 1.5;   ///< left-right check: max |d_left - d_right| (pixels) for a valid pixel
   double min_confidence = 0.0;    ///< a pixel is valid only if the WLS confidence (0..255) exceeds this
+  ElasConfig elas;                ///< elas (disp_min/disp_max are taken from the range above)
 };
 
 /// Checks every field; throws lz::InputError("matcher", "matcher.<key>", expected) on the first bad one.
