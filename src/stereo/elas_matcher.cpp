@@ -44,9 +44,8 @@ inline int sad16(const uint8_t* a, const uint8_t* b) {
 
 /// Texture of a descriptor: sum of |value - 128|.
 inline int texture16(const uint8_t* a) {
-  int s = 0;
-  for (int i = 0; i < 16; ++i) s += std::abs(static_cast<int>(a[i]) - 128);
-  return s;
+  static const uint8_t kMid[16] = {128, 128, 128, 128, 128, 128, 128, 128, 128, 128, 128, 128, 128, 128, 128, 128};
+  return sad16(a, kMid);
 }
 
 inline const uint8_t* descAt(const cv::Mat& desc, int u, int v) { return desc.ptr<uint8_t>(v) + 16 * static_cast<size_t>(u); }
@@ -396,16 +395,31 @@ void denseMatch(const cv::Mat& dl, const cv::Mat& dr, const std::vector<SupportP
     if (x < 0 || x >= gw || y < 0 || y >= gh) continue;
     for (int d = std::max(0, p.d - 1); d <= std::min(cfg.disp_max, p.d + 1); ++d) mark[cell(x, y) + static_cast<size_t>(d)] = 1;
   }
+  // The 3 x 3 union, separably: along x into `row`, then along y.
+  std::vector<uint8_t> row(mark.size(), 0), dil(mark.size(), 0);
+  for (int gy = 0; gy < gh; ++gy)
+    for (int gx = 0; gx < gw; ++gx) {
+      uint8_t* o = row.data() + cell(gx, gy);
+      for (int x = std::max(0, gx - 1); x <= std::min(gw - 1, gx + 1); ++x) {
+        const uint8_t* m = mark.data() + cell(x, gy);
+        for (int d = 0; d < nd; ++d) o[d] |= m[d];
+      }
+    }
+  for (int gy = 0; gy < gh; ++gy)
+    for (int gx = 0; gx < gw; ++gx) {
+      uint8_t* o = dil.data() + cell(gx, gy);
+      for (int y = std::max(0, gy - 1); y <= std::min(gh - 1, gy + 1); ++y) {
+        const uint8_t* m = row.data() + cell(gx, y);
+        for (int d = 0; d < nd; ++d) o[d] |= m[d];
+      }
+    }
   std::vector<std::vector<int>> grid(static_cast<size_t>(gw) * static_cast<size_t>(gh));
   for (int gy = 0; gy < gh; ++gy)
     for (int gx = 0; gx < gw; ++gx) {
       auto& list = grid[static_cast<size_t>(gy) * static_cast<size_t>(gw) + static_cast<size_t>(gx)];
-      for (int d = cfg.disp_min; d <= cfg.disp_max; ++d) {
-        bool any = false;
-        for (int y = std::max(0, gy - 1); y <= std::min(gh - 1, gy + 1) && !any; ++y)
-          for (int x = std::max(0, gx - 1); x <= std::min(gw - 1, gx + 1) && !any; ++x) any = mark[cell(x, y) + static_cast<size_t>(d)];
-        if (any) list.push_back(d);
-      }
+      const uint8_t* m = dil.data() + cell(gx, gy);
+      for (int d = cfg.disp_min; d <= cfg.disp_max; ++d)
+        if (m[d]) list.push_back(d);
     }
 
   // The plane prior as an energy bonus: (log(gamma) - log(gamma + exp(-dd^2 / 2 sigma^2))) / beta.
@@ -433,7 +447,7 @@ void denseMatch(const cv::Mat& dl, const cv::Mat& dr, const std::vector<SupportP
         const uint8_t* da = descAt(a, u, vl);
         if (texture16(da) < cfg.match_texture) continue;
         const Triangle& t = tris[static_cast<size_t>(ti)];
-        const int dp = static_cast<int>(std::lround(t.pa * u + t.pb * v + t.pc));
+        const int dp = cvRound(t.pa * u + t.pb * v + t.pc);
         const int dp_min = std::max(dp - cfg.sradius, cfg.disp_min), dp_max = std::min(dp + cfg.sradius, cfg.disp_max);
         const bool with_prior = use_prior[static_cast<size_t>(ti)] != 0;
         // Disparities whose match stays inside [kWin, w - kWin); the candidate lists are ascending.
