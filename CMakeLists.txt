@@ -45,6 +45,7 @@ lz_module(imu     DEPS lz_core)
 lz_module(stereo  DEPS lz_core lz_terrain opencv_imgproc opencv_calib3d opencv_ximgproc)
 lz_module(mono    DEPS lz_core opencv_imgproc opencv_video opencv_calib3d)
 lz_module(fusion  DEPS lz_core lz_terrain lz_mono)
+lz_module(mavlink DEPS lz_core)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)  # needs libusb-1.0-0-dev for its .pc file
 lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb PkgConfig::ARAVIS opencv_videoio opencv_imgproc)
