@@ -49,7 +49,7 @@ lz_module(mavlink DEPS lz_core)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)  # needs libusb-1.0-0-dev for its .pc file
 lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb PkgConfig::ARAVIS opencv_videoio opencv_imgproc)
-lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_mono lz_fusion
+lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_mono lz_fusion lz_mavlink
                         TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
 
 add_subdirectory(src/apps)

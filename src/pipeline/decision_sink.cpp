@@ -102,6 +102,12 @@ bool DecisionSink::complete(const DecisionMsg& msg) {
 }
 
 void DecisionSink::writeLocked(DecisionRecord& r) {
+  if (!override_.empty() && (r.decision != Decision::Abort || r.reason != override_)) {
+    r.decision = Decision::Abort;
+    r.reason = override_;
+    r.hold = false;
+    ++override_aborts_;
+  }
   r.emit_ns = steadyNowNs();
   r.latency_ms = nsToMs(r.emit_ns - r.t_ns);
   last_emit_ns_ = r.emit_ns;
@@ -162,12 +168,16 @@ void DecisionSink::expireLocked(int64_t now) {
 void DecisionSink::setFault(const std::string& reason) {
   std::lock_guard<std::mutex> lock(mu_);
   fault_ = reason.empty() ? std::string("fault") : reason;
+  ++fault_aborts_;
+  abortNowLocked(fault_);
+}
+
+void DecisionSink::abortNowLocked(const std::string& reason) {
   DecisionRecord r;
   r.seq = -1;
   r.t_ns = steadyNowNs();
   r.decision = Decision::Abort;
-  r.reason = fault_;
-  ++fault_aborts_;
+  r.reason = reason;
   writeLocked(r);
   cv_.notify_all();
 }
@@ -175,6 +185,20 @@ void DecisionSink::setFault(const std::string& reason) {
 void DecisionSink::clearFault() {
   std::lock_guard<std::mutex> lock(mu_);
   fault_.clear();
+}
+
+void DecisionSink::setOverride(const std::string& reason) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (reason == override_) return;
+  override_ = reason;
+  if (override_.empty()) return;
+  ++override_aborts_;
+  abortNowLocked(override_);
+}
+
+uint64_t DecisionSink::overrideAborts() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return override_aborts_;
 }
 
 bool DecisionSink::faulted() const {

@@ -191,6 +191,36 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("stats_period_ms", r.stats_period_ms, 0, 600000, "live stats line period (0 = off)");
     c.field("max_pair_skew_ms", r.max_pair_skew_ms, 0, 10000, "left/right sensor times further apart => bad frame (ABORT)");
   });
+  b.section("mavlink", [&](ConfigBinder& c) {
+    auto& m = g.mavlink;
+    c.field("enabled", m.enabled, "talk MAVLink v2 to the autopilot");
+    c.field("endpoint", m.endpoint, "udpin:HOST:PORT (listen, answer the sender) | udpout:HOST:PORT | serial:DEVICE:BAUD");
+    c.field("system_id", m.system_id, 1, 255, "our system id (the autopilot's)");
+    c.field("component_id", m.component_id, 1, 255, "our component id (191 = onboard computer)");
+    c.field("target_system", m.target_system, 1, 255, "the autopilot's system id");
+    c.field("target_component", m.target_component, 1, 255, "the autopilot's component id");
+    c.choice("imu", m.imu, {"source", "highres_imu", "scaled_imu"}, "Madgwick's samples: the source's IMU, or the autopilot's message");
+    c.choice("attitude", m.attitude, {"madgwick", "autopilot"}, "attitude: our Madgwick filter, or the autopilot's ATTITUDE_QUATERNION");
+    c.choice("altitude_hint", m.altitude_hint, {"none", "distance_sensor", "altitude"},
+             "band hint before a height is measured: none, downward DISTANCE_SENSOR, or ALTITUDE.bottom_clearance");
+    c.choice("time_base", m.time_base, {"autopilot", "timesync"},
+             "autopilot: frame times are the autopilot's clock (hardware-synced, sim); timesync: TIMESYNC maps it to capture time");
+    c.field("imu_roll_deg", m.imu_roll_deg, -360, 360, "autopilot body to IMU axes: roll about x (FRD to FLU = 180)");
+    c.field("imu_pitch_deg", m.imu_pitch_deg, -360, 360, "then pitch about y");
+    c.field("imu_yaw_deg", m.imu_yaw_deg, -360, 360, "then yaw about z");
+    c.field("heartbeat_timeout_ms", m.heartbeat_timeout_ms, 1, 60000, "no autopilot heartbeat this long: ABORT autopilot");
+    c.field("imu_timeout_ms", m.imu_timeout_ms, 1, 60000, "no autopilot IMU/attitude this long (when used): ABORT autopilot");
+    c.field("altitude_max_age_ms", m.altitude_max_age_ms, 1, 60000, "altitude hints older than this are not used");
+    c.field("heartbeat_period_ms", m.heartbeat_period_ms, 10, 60000, "our HEARTBEAT period");
+    c.field("timesync_period_ms", m.timesync_period_ms, 10, 60000, "TIMESYNC request period (time_base timesync)");
+    c.field("decision_period_ms", m.decision_period_ms, 0, 60000, "LZ_SAFE at most this often, changes at once (0 = every decision)");
+    c.field("abort_command", m.abort_command, 0, 65535, "COMMAND_LONG sent on ABORT (193 = DO_PAUSE_CONTINUE; 0 = none)");
+    c.field("abort_param1", m.abort_param1, -1e9, 1e9, "its param1 (DO_PAUSE_CONTINUE: 0 = hold)");
+    c.field("abort_param2", m.abort_param2, -1e9, 1e9, "its param2");
+    c.field("ack_timeout_ms", m.ack_timeout_ms, 1, 60000, "resend the command after this long without COMMAND_ACK");
+    c.field("max_retries", m.max_retries, 0, 100, "resends before the command has failed");
+    c.field("sync_wait_ms", m.sync_wait_ms, 1, 600000, "deterministic mode: a frame waits this long for the autopilot's IMU");
+  });
   b.section("faults", [&](ConfigBinder& c) {
     auto& f = g.faults;
     c.choice("stage", f.stage, {"none", "rectify", "match", "cloud", "grid", "homography"},
@@ -322,6 +352,11 @@ void finalizeGraphConfig(GraphConfig& g) {
     fusion::validateFusionConfig(g.fusion);
   } catch (const InputError& e) {
     throw InputError(f, e.field(), e.expected());
+  }
+  if (g.mavlink.enabled && g.mavlink.attitude == "autopilot" && g.mavlink.imu != "source") {
+    throw InputError(f, "mavlink.imu",
+                     "expected source with mavlink.attitude autopilot (the autopilot's attitude replaces the Madgwick filter "
+                     "and its IMU), got " + g.mavlink.imu);
   }
   if (g.runtime.deterministic) g.runtime.threads = 1;
   g.grid.cloud.roi_half_m = 0.5 * g.grid.grid.cell_size_m * g.grid.grid.cells_per_side;

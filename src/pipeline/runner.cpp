@@ -15,6 +15,7 @@
 #include "lz/capture/sim_source.hpp"
 #include "lz/core/time.hpp"
 #include "lz/io/kalibr.hpp"
+#include "lz/pipeline/autopilot_link.hpp"
 #include "lz/pipeline/stereo_graph.hpp"
 
 namespace lz::pipeline {
@@ -58,7 +59,17 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
                                       : io::readAnyStereoCalibration(cfg_.calibration.path);
   const bool det = cfg_.runtime.deterministic;
   const int64_t deadline_ns = det ? 0 : msToNs(cfg_.runtime.decision_deadline_ms);
-  DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, writer);
+  // The autopilot link (mavlink.enabled) hears every decision after the caller's writer.
+  std::unique_ptr<AutopilotLink> link;
+  if (cfg_.mavlink.enabled) link = std::make_unique<AutopilotLink>(cfg_.mavlink, cfg_.file, det);
+  DecisionWriter sink_writer = writer;
+  if (link) {
+    sink_writer = [&writer, l = link.get()](const DecisionRecord& r) {
+      if (writer) writer(r);
+      l->publish(r);
+    };
+  }
+  DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, sink_writer);
   // Live mode: every arena slot goes to a TBB worker and the calling thread sleeps (a thread waiting
   // in wait_for_all spins and takes a core from the stages). OpenCV's TBB backend runs its parallel
   // loops in a global arena of its own: a node that enters it needs one more worker to help, so the
@@ -70,6 +81,54 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   tbb::task_arena arena(det ? 1 : cfg_.runtime.threads, det ? 1 : 0);
   std::unique_ptr<StereoGraph> graph;
   arena.execute([&] { graph = std::make_unique<StereoGraph>(cfg_, calib, mon_, sink); });
+  // The link's threads call into the graph and the sink: stopped before either goes, on every path.
+  struct LinkStopper {
+    AutopilotLink* l;
+    ~LinkStopper() {
+      if (l) l->stop();
+    }
+  } link_stopper{link.get()};
+  const bool ap_imu = link && link->imuFromAutopilot();
+  const bool ap_attitude = link && cfg_.mavlink.attitude == "autopilot";
+  uint64_t source_imu_skipped = 0;
+  if (link) {
+    if (cfg_.mavlink.altitude_hint != "none") graph->setAltitudeHint([l = link.get()] { return l->altitudeHintM(); });
+    AutopilotLink::Hooks hooks;
+    if (!det) {
+      // Live: samples go straight into the graph from the link's receive thread, and the link's
+      // health turns every decision into ABORT "autopilot" while it is bad.
+      if (ap_attitude) {
+        hooks.attitude = [&graph](int64_t t, const Eigen::Quaterniond& q) { graph->submitAttitude(t, q); };
+      } else if (ap_imu) {
+        hooks.imu = [&graph](const ImuSample& s) { graph->submitImu(s); };
+      }
+      hooks.health = [&sink](const std::string& why) { sink.setOverride(why.empty() ? "" : AutopilotLink::kReason); };
+    }
+    if (log) hooks.log = [log](const std::string& m) { *log << "lz: " << m << std::endl; };
+    link->start(std::move(hooks));
+    if (log) *log << "lz: mavlink " << link->describe() << std::endl;
+  }
+  // Deterministic mode with the link: before each frame, the autopilot's samples up to its time go
+  // in (waiting for them), and the link's health at that moment decides the override.
+  auto autopilotBeforeFrame = [&](int64_t t_sensor_ns) {
+    bool ok = true;
+    if (ap_attitude) {
+      std::vector<std::pair<int64_t, Eigen::Quaterniond>> att;
+      ok = link->takeAttitudeUpTo(t_sensor_ns, att);
+      for (const auto& a : att) graph->submitAttitude(a.first, a.second);
+    } else {
+      std::vector<ImuSample> imu;
+      ok = link->takeImuUpTo(ap_imu ? t_sensor_ns : std::numeric_limits<int64_t>::min(), imu);
+      for (const auto& s : imu) {
+        graph->submitImu(s);
+        graph->graph().wait_for_all();
+      }
+    }
+    std::string why = link->health();
+    if (!ok && why.empty()) why = "no autopilot data up to the frame's time within mavlink.sync_wait_ms";
+    if (!why.empty() && log) *log << "lz: mavlink: " << why << std::endl;
+    sink.setOverride(why.empty() ? "" : AutopilotLink::kReason);
+  };
 
   RunResult result;
   uint64_t seq = 0;
@@ -82,7 +141,8 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     const int64_t now = steadyNowNs();
     f.t_ns = ev.t_capture_ns > 0 ? std::min(ev.t_capture_ns, now) : now;
     if (ev.t_capture_ns > 0) entry_.add(nsToMs(now - f.t_ns));
-    f.t_sensor_ns = ev.t_sensor_ns;
+    // mavlink.time_base timesync: the autopilot's samples are on steady_clock, so is the lookup.
+    f.t_sensor_ns = link && link->steadyTimeBase() ? f.t_ns : ev.t_sensor_ns;
     f.left = std::move(ev.left);
     f.right = std::move(ev.right);
     f.truth = ev.truth;
@@ -123,6 +183,10 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   // Hands one event to the graph. Never blocks on graph work.
   auto dispatch = [&](capture::SourceEvent& ev) {
     if (ev.kind == capture::SourceEvent::Kind::Imu) {
+      if (ap_imu) {
+        ++source_imu_skipped;  // the autopilot's IMU is used instead
+        return;
+      }
       graph->submitImu(ev.imu);
     } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
       // A pair that cannot be used is counted and skipped, and the controller hears ABORT at once
@@ -144,6 +208,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         last_bad.clear();
         if (log) *log << "lz: source delivers again, fault cleared" << std::endl;
       }
+      if (link && det) autopilotBeforeFrame(ev.t_sensor_ns);
       graph->admission().offer(toFrame(ev));
     } else if (ev.kind == capture::SourceEvent::Kind::Fault) {
       // The cameras stopped delivering: ABORT "camera" now and as every heartbeat until they are back.
@@ -243,6 +308,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     sink.stop();
     if (producer_error) std::rethrow_exception(producer_error);
   }
+  if (link) link->stop();
   arena.execute([&] { graph.reset(); });
   result.elapsed_s = nsToS(steadyNowNs() - t_start);
   result.summary = mon_.summary(result.elapsed_s);
@@ -255,6 +321,13 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     result.summary += fmt::format("capture: buffer->graph entry n {} mean {:.3f} ms p50 {:.3f} p99 {:.3f} max {:.3f}; faults {}, ABORT camera {}\n",
                                   result.entry.count, result.entry.mean_ms, result.entry.p50_ms, result.entry.p99_ms,
                                   result.entry.max_ms, faults, result.fault_aborts);
+  }
+  if (link) {
+    result.mavlink = link->summary();
+    result.override_aborts = sink.overrideAborts();
+    result.summary += result.mavlink;
+    result.summary += fmt::format("mavlink: ABORT autopilot {}; source IMU samples not used {}\n", result.override_aborts,
+                                  source_imu_skipped);
   }
   source.setLog({});
   return result;

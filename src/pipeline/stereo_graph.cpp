@@ -204,10 +204,12 @@ void StereoGraph::build() {
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
-          // Band hint: the last frame's footprint height, else the source's altitude (sim, replay).
+          // Band hint: the last frame's footprint height, else the autopilot's altitude
+          // (mavlink.altitude_hint), else the source's altitude (sim, replay).
           double hint = std::numeric_limits<double>::quiet_NaN();
           if (cfg_.matcher.band.enabled) {
             hint = heightAt(in.hdr.t_sensor_ns);
+            if (!std::isfinite(hint) && altitude_hint_) hint = altitude_hint_();
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
           }
@@ -511,5 +513,21 @@ void StereoGraph::submitImu(const ImuSample& s) {
   imu_in_->gateway().try_put(s);
 }
 
+void StereoGraph::submitAttitude(int64_t t_ns, const Eigen::Quaterniond& q_world_imu) {
+  mon_.imu_samples.fetch_add(1);
+  if (!q_world_imu.coeffs().allFinite()) {
+    imu_state_.store(static_cast<int>(ImuState::NonFinite), std::memory_order_relaxed);
+    return;
+  }
+  if (t_ns <= imu_last_t_ns_.load(std::memory_order_relaxed)) {
+    imu_state_.store(static_cast<int>(ImuState::NotIncreasing), std::memory_order_relaxed);
+    return;
+  }
+  attitude_.push(t_ns, q_world_imu);
+  imu_last_t_ns_.store(t_ns, std::memory_order_relaxed);
+  imu_state_.store(static_cast<int>(ImuState::Ok), std::memory_order_relaxed);
+}
+
+void StereoGraph::setAltitudeHint(std::function<double()> hint_m) { altitude_hint_ = std::move(hint_m); }
 
 }  // namespace lz::pipeline

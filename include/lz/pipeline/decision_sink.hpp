@@ -6,6 +6,7 @@
 //    when every worker is busy). A result that comes later is dropped and counted: never a late LAND.
 //  - A frame superseded before admission is removed (counted as dropped, no decision).
 //  - Heartbeat: when no decision has been written for heartbeat_ms, ABORT "stale" (seq -1).
+//  - Override (setOverride("autopilot")): every decision becomes ABORT with that reason until cleared.
 //  - Source fault (setFault("camera")): ABORT "camera" (seq -1) at once and as every heartbeat
 //    until the source delivers again (clearFault()).
 // Thread-safe. Writers are called under the sink's lock, in order.
@@ -70,6 +71,12 @@ class DecisionSink {
   /// ABORT decisions written for a fault (the first one and its heartbeats).
   uint64_t faultAborts() const;
 
+  /// While set ("" clears it), every decision written is ABORT with this reason, e.g. "autopilot"
+  /// (the autopilot link is down): written at once, then as every frame's and heartbeat's decision.
+  void setOverride(const std::string& reason);
+  /// Decisions turned into ABORT by the override (the first one included).
+  uint64_t overrideAborts() const;
+
   /// Starts/stops the watchdog thread (no-op without deadlines).
   void start();
   void stop();
@@ -85,6 +92,7 @@ class DecisionSink {
   void flushLocked();
   void writeLocked(DecisionRecord& r);
   void expireLocked(int64_t now);
+  void abortNowLocked(const std::string& reason);  // ABORT (seq -1) written now
   void watchdogLoop();
 
   const int64_t deadline_ns_, heartbeat_ns_;
@@ -97,6 +105,8 @@ class DecisionSink {
   bool running_ = false, stop_ = false;
   std::string fault_;            // "" = none
   uint64_t fault_aborts_ = 0;
+  std::string override_;         // "" = none
+  uint64_t override_aborts_ = 0;
   std::thread watchdog_;
 };
 

@@ -9,6 +9,7 @@
 #include "lz/capture/side_by_side_source.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 #include "lz/imu/madgwick_filter.hpp"
+#include "lz/pipeline/autopilot_link.hpp"
 #include "lz/mono/homography_cue.hpp"
 #include "lz/pipeline/fault_injection.hpp"
 #include "lz/sim/simulator.hpp"
@@ -90,6 +91,7 @@ struct GraphConfig {
   fusion::FusionConfig fusion;     ///< which cues run, and the rules that join them
   RuntimeConfig runtime;
   OutputsConfig outputs;
+  MavlinkConfig mavlink;         ///< the autopilot link (off by default)
   FaultConfig faults;            ///< fault injection (tests, drills); none by default
 };
 

@@ -22,6 +22,8 @@ struct RunResult {
   LatencySeries::Summary entry;  ///< live sources: buffer complete on the host -> offered to the graph
   uint64_t faults = 0;           ///< source faults (ABORT "camera" periods)
   uint64_t fault_aborts = 0;     ///< ABORT decisions written for source faults
+  std::string mavlink;           ///< the autopilot link's counters ("" = no link)
+  uint64_t override_aborts = 0;  ///< decisions turned into ABORT "autopilot" by the link's health
 };
 
 /// Builds the configured source (sim renders its frames ahead; aravis opens the cameras).

@@ -1,0 +1,449 @@
+#include "lz/pipeline/autopilot_link.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "lz/core/error.hpp"
+#include "lz/core/time.hpp"
+
+namespace lz::pipeline {
+namespace {
+constexpr double kDegToRad = M_PI / 180.0;
+constexpr double kMilliG = 9.80665e-3;           // m/s^2 per mG
+constexpr size_t kQueueCap = 200000;              // deterministic queues: 1000 s of 200 Hz IMU
+constexpr uint8_t kSensorRotationDown = 25;       // MAV_SENSOR_ROTATION_PITCH_270
+constexpr int kTxPeriodMs = 5;                    // send thread: heartbeat, retries and health this often
+
+int valueOf(Decision d) {
+  switch (d) {
+    case Decision::Land: return 1;
+    case Decision::Abort: return 0;
+    case Decision::Unknown: return -1;
+  }
+  return -1;
+}
+}  // namespace
+
+AutopilotLink::AutopilotLink(const MavlinkConfig& cfg, const std::string& file, bool deterministic)
+    : cfg_(cfg), det_(deterministic), t0_ns_(steadyNowNs()),
+      commands_(mavlink::CommandSenderConfig{static_cast<int64_t>(cfg.ack_timeout_ms * 1e6), cfg.max_retries}) {
+  R_imu_ap_ = (Eigen::AngleAxisd(cfg.imu_yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ()) *
+               Eigen::AngleAxisd(cfg.imu_pitch_deg * kDegToRad, Eigen::Vector3d::UnitY()) *
+               Eigen::AngleAxisd(cfg.imu_roll_deg * kDegToRad, Eigen::Vector3d::UnitX()))
+                  .toRotationMatrix();
+  try {
+    transport_ = mavlink::openTransport(cfg.endpoint);
+  } catch (const std::exception& e) {
+    throw InputError(file.empty() ? std::string("(defaults)") : file, "mavlink.endpoint", e.what());
+  }
+}
+
+AutopilotLink::~AutopilotLink() { stop(); }
+
+void AutopilotLink::start(Hooks hooks) {
+  hooks_ = std::move(hooks);
+  stop_.store(false);
+  rx_ = std::thread([this] { rxLoop(); });
+  tx_ = std::thread([this] { txLoop(); });
+}
+
+void AutopilotLink::stop() {
+  stop_.store(true);
+  cv_.notify_all();
+  if (rx_.joinable()) rx_.join();
+  if (tx_.joinable()) tx_.join();
+}
+
+template <class M>
+void AutopilotLink::sendMessage(const M& m) {
+  std::lock_guard<std::mutex> lock(tx_mu_);
+  const auto bytes = mavlink::frameOf(m, tx_seq_++, static_cast<uint8_t>(cfg_.system_id), static_cast<uint8_t>(cfg_.component_id));
+  if (transport_->send(bytes.data(), bytes.size())) {
+    ++tx_frames_;
+  } else {
+    ++tx_failed_;
+  }
+}
+
+int64_t AutopilotLink::mapTimeNs(int64_t autopilot_ns) const {
+  if (cfg_.time_base != "timesync") return autopilot_ns;
+  return sync_.valid() ? sync_.toLocalNs(autopilot_ns) : std::numeric_limits<int64_t>::min();
+}
+
+void AutopilotLink::pushImu(const ImuSample& s) {
+  // Called with mu_ held (deterministic queue only).
+  if (imu_q_.size() >= kQueueCap) {
+    imu_q_.pop_front();
+    ++imu_queue_drops_;
+  }
+  imu_q_.push_back(s);
+}
+
+void AutopilotLink::handle(const mavlink::Frame& f) {
+  const int64_t now = steadyNowNs();
+  const bool from_autopilot = f.sysid == cfg_.target_system;
+  ImuSample sample;
+  bool have_sample = false;
+  std::optional<std::pair<int64_t, Eigen::Quaterniond>> att;
+  {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (!from_autopilot) {
+      ++rx_foreign_;
+      return;
+    }
+    switch (f.msgid) {
+      case mavlink::Heartbeat::kId:
+        if (f.compid == cfg_.target_component) {
+          ++rx_heartbeat_;
+          last_hb_ns_.store(now);
+        } else {
+          ++rx_foreign_;
+        }
+        break;
+      case mavlink::HighresImu::kId:
+      case mavlink::ScaledImu::kId: {
+        Eigen::Vector3d a, w;
+        int64_t t_ap = 0;
+        if (f.msgid == mavlink::HighresImu::kId) {
+          mavlink::HighresImu m;
+          mavlink::decode(f, m);
+          if (cfg_.imu != "highres_imu") {
+            ++rx_other_;
+            break;
+          }
+          a = {m.xacc, m.yacc, m.zacc};
+          w = {m.xgyro, m.ygyro, m.zgyro};
+          t_ap = static_cast<int64_t>(m.time_usec) * 1000;
+        } else {
+          mavlink::ScaledImu m;
+          mavlink::decode(f, m);
+          if (cfg_.imu != "scaled_imu") {
+            ++rx_other_;
+            break;
+          }
+          a = Eigen::Vector3d(m.xacc, m.yacc, m.zacc) * kMilliG;
+          w = Eigen::Vector3d(m.xgyro, m.ygyro, m.zgyro) * 1e-3;
+          t_ap = static_cast<int64_t>(m.time_boot_ms) * 1'000'000;
+        }
+        ++rx_imu_;
+        last_sample_rx_ns_ = now;
+        const int64_t t = mapTimeNs(t_ap);
+        if (t == std::numeric_limits<int64_t>::min()) {
+          ++imu_unmapped_;
+          break;
+        }
+        sample.t_ns = t;
+        sample.accel_mps2 = R_imu_ap_ * a;
+        sample.gyro_rad_s = R_imu_ap_ * w;
+        newest_imu_t_ = std::max(newest_imu_t_, t);
+        if (det_) {
+          pushImu(sample);
+        } else {
+          have_sample = true;
+        }
+        break;
+      }
+      case mavlink::AttitudeQuaternion::kId: {
+        mavlink::AttitudeQuaternion m;
+        mavlink::decode(f, m);
+        ++rx_attitude_;
+        if (cfg_.attitude != "autopilot") break;
+        last_sample_rx_ns_ = now;
+        const int64_t t = mapTimeNs(static_cast<int64_t>(m.time_boot_ms) * 1'000'000);
+        if (t == std::numeric_limits<int64_t>::min()) {
+          ++imu_unmapped_;
+          break;
+        }
+        const Eigen::Quaterniond q = attitudeFromAutopilot(m);
+        newest_att_t_ = std::max(newest_att_t_, t);
+        if (det_) {
+          if (att_q_.size() >= kQueueCap) att_q_.pop_front();
+          att_q_.emplace_back(t, q);
+        } else {
+          att = std::make_pair(t, q);
+        }
+        break;
+      }
+      case mavlink::DistanceSensor::kId: {
+        mavlink::DistanceSensor m;
+        mavlink::decode(f, m);
+        ++rx_altitude_;
+        if (cfg_.altitude_hint == "distance_sensor" && m.orientation == kSensorRotationDown &&
+            m.current_distance >= m.min_distance && m.current_distance <= m.max_distance && m.current_distance > 0) {
+          altitude_m_ = 0.01 * m.current_distance;
+          altitude_rx_ns_ = now;
+        }
+        break;
+      }
+      case mavlink::Altitude::kId: {
+        mavlink::Altitude m;
+        mavlink::decode(f, m);
+        ++rx_altitude_;
+        if (cfg_.altitude_hint == "altitude" && std::isfinite(m.bottom_clearance) && m.bottom_clearance > 0) {
+          altitude_m_ = m.bottom_clearance;
+          altitude_rx_ns_ = now;
+        }
+        break;
+      }
+      case mavlink::Timesync::kId: {
+        mavlink::Timesync m;
+        mavlink::decode(f, m);
+        ++rx_timesync_;
+        if (m.tc1 == 0) {
+          // The autopilot asks for our clock (PX4 does, to sync with the companion): answer it.
+          const mavlink::Timesync a = mavlink::TimeSync::answer(m, now);
+          lock.unlock();
+          sendMessage(a);
+          lock.lock();
+        } else {
+          sync_.onReply(m, now);
+        }
+        break;
+      }
+      case mavlink::SystemTime::kId:
+        mavlink::decode(f, system_time_);
+        ++rx_system_time_;
+        break;
+      case mavlink::CommandAck::kId: {
+        mavlink::CommandAck m;
+        mavlink::decode(f, m);
+        ++rx_ack_;
+        lock.unlock();
+        bool answered = false;
+        uint8_t result = 0;
+        {
+          std::lock_guard<std::mutex> tl(tx_mu_);
+          answered = commands_.onAck(m, f.sysid, f.compid, now);
+          result = commands_.lastResult();
+        }
+        lock.lock();
+        if (answered && hooks_.log && result != mavlink::kMavResultInProgress) {
+          hooks_.log(fmt::format("mavlink: command {} answered: MAV_RESULT {}", m.command, result));
+        }
+        break;
+      }
+      default:
+        ++rx_other_;
+        break;
+    }
+  }
+  cv_.notify_all();
+  if (have_sample && hooks_.imu) hooks_.imu(sample);
+  if (att && hooks_.attitude) hooks_.attitude(att->first, att->second);
+}
+
+void AutopilotLink::rxLoop() {
+  std::vector<uint8_t> buf(65536);
+  while (!stop_.load()) {
+    size_t n = 0;
+    try {
+      n = transport_->receive(buf.data(), buf.size(), 50);
+    } catch (const std::exception& e) {
+      // A serial device that is gone: the link is dead, health says so (no heartbeat); retry slowly.
+      if (hooks_.log) hooks_.log(std::string("mavlink: ") + e.what());
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      continue;
+    }
+    if (n == 0) continue;
+    std::vector<mavlink::Frame> frames;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      parser_.feed(buf.data(), n, [&](const mavlink::Frame& f) { frames.push_back(f); });
+    }
+    for (const auto& f : frames) handle(f);
+  }
+}
+
+std::string AutopilotLink::healthAt(int64_t now) const {
+  // Called with mu_ held.
+  const int64_t hb = last_hb_ns_.load();
+  if (hb == 0) return "no autopilot heartbeat yet";
+  const double hb_age_ms = nsToMs(now - hb);
+  if (hb_age_ms > cfg_.heartbeat_timeout_ms) return fmt::format("autopilot heartbeat lost ({:.0f} ms)", hb_age_ms);
+  if (cfg_.time_base == "timesync" && !sync_.valid()) return "no time sync with the autopilot yet";
+  // Deterministic mode judges the IMU by its data (takeImuUpTo), not by the wall clock.
+  if (imuFromAutopilot() && !det_) {
+    if (last_sample_rx_ns_ == 0) return "no autopilot IMU yet";
+    const double age_ms = nsToMs(now - last_sample_rx_ns_);
+    if (age_ms > cfg_.imu_timeout_ms) return fmt::format("autopilot IMU lost ({:.0f} ms)", age_ms);
+  }
+  return "";
+}
+
+std::string AutopilotLink::health() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return healthAt(steadyNowNs());
+}
+
+double AutopilotLink::altitudeHintM() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!std::isfinite(altitude_m_) || nsToMs(steadyNowNs() - altitude_rx_ns_) > cfg_.altitude_max_age_ms) {
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+  return altitude_m_;
+}
+
+void AutopilotLink::txLoop() {
+  int64_t next_hb = 0, next_sync = 0;
+  bool first_health = true;
+  while (!stop_.load()) {
+    const int64_t now = steadyNowNs();
+    if (now >= next_hb) {
+      mavlink::Heartbeat hb;
+      hb.type = mavlink::kMavTypeOnboardController;
+      hb.autopilot = mavlink::kMavAutopilotInvalid;
+      std::string h;
+      {
+        std::lock_guard<std::mutex> lock(mu_);
+        h = healthAt(now);
+      }
+      hb.system_status = h.empty() ? mavlink::kMavStateActive : mavlink::kMavStateCritical;
+      sendMessage(hb);
+      next_hb = now + static_cast<int64_t>(cfg_.heartbeat_period_ms * 1e6);
+    }
+    if (cfg_.time_base == "timesync" && now >= next_sync) {
+      sendMessage(mavlink::TimeSync::request(now));
+      next_sync = now + static_cast<int64_t>(cfg_.timesync_period_ms * 1e6);
+    }
+    std::optional<mavlink::CommandLong> resend;
+    mavlink::CommandSender::State st_before, st_after;
+    {
+      std::lock_guard<std::mutex> lock(tx_mu_);
+      st_before = commands_.state();
+      resend = commands_.poll(now);
+      st_after = commands_.state();
+    }
+    if (resend) sendMessage(*resend);
+    if (st_before == mavlink::CommandSender::State::Waiting && st_after == mavlink::CommandSender::State::Failed &&
+        hooks_.log) {
+      hooks_.log(fmt::format("mavlink: abort command {} not acknowledged after {} retries", cfg_.abort_command,
+                             cfg_.max_retries));
+    }
+    std::string h;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      h = healthAt(now);
+    }
+    if (first_health || h != health_) {
+      // Only the kind of problem counts as a change (the age in it grows every tick).
+      const auto kind = [](const std::string& s) { return s.substr(0, s.find(" (")); };
+      if (first_health || kind(h) != kind(health_)) {
+        if (hooks_.health) hooks_.health(h);
+        if (hooks_.log) hooks_.log(h.empty() ? std::string("mavlink: autopilot link healthy") : "mavlink: " + h);
+      }
+      health_ = h;
+      first_health = false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(kTxPeriodMs));
+  }
+}
+
+void AutopilotLink::publish(const DecisionRecord& r) {
+  const int64_t now = steadyNowNs();
+  std::lock_guard<std::mutex> lock(pub_mu_);
+  const int value = valueOf(r.decision);
+  const bool changed = value != last_value_;
+  const bool due = cfg_.decision_period_ms <= 0 || now - last_value_ns_ >= static_cast<int64_t>(cfg_.decision_period_ms * 1e6);
+  if (changed || due) {
+    mavlink::NamedValueInt m;
+    m.time_boot_ms = static_cast<uint32_t>((now - t0_ns_) / 1'000'000);
+    m.value = value;
+    m.name = "LZ_SAFE";
+    sendMessage(m);
+    ++tx_decisions_;
+    last_value_ns_ = now;
+  }
+  const std::string text = fmt::format("LZ {}: {}", toString(r.decision), r.reason);
+  if (text != last_text_) {
+    mavlink::StatusText st;
+    st.severity = r.decision == Decision::Abort ? mavlink::kSeverityWarning
+                  : r.decision == Decision::Land ? mavlink::kSeverityInfo
+                                                 : mavlink::kSeverityNotice;
+    st.text = text.substr(0, 50);
+    sendMessage(st);
+    ++tx_statustext_;
+    last_text_ = text;
+  }
+  // The hold command goes to an autopilot that has been heard: before its first heartbeat nobody
+  // listens, and nothing is landing yet.
+  if (changed && r.decision == Decision::Abort && cfg_.abort_command > 0 && last_hb_ns_.load() != 0) {
+    mavlink::CommandLong c;
+    c.command = static_cast<uint16_t>(cfg_.abort_command);
+    c.param[0] = static_cast<float>(cfg_.abort_param1);
+    c.param[1] = static_cast<float>(cfg_.abort_param2);
+    c.target_system = static_cast<uint8_t>(cfg_.target_system);
+    c.target_component = static_cast<uint8_t>(cfg_.target_component);
+    mavlink::CommandLong first;
+    {
+      std::lock_guard<std::mutex> tl(tx_mu_);
+      first = commands_.start(c, now);
+    }
+    sendMessage(first);
+  }
+  last_value_ = value;
+}
+
+template <class T, class TimeOf>
+bool AutopilotLink::takeUpTo(std::deque<T>& q, const int64_t& newest_t, int64_t t_ns, std::vector<T>& out, TimeOf time_of) {
+  std::unique_lock<std::mutex> lock(mu_);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(static_cast<int64_t>(cfg_.sync_wait_ms * 1000));
+  const bool ok = cv_.wait_until(lock, until, [&] { return stop_.load() || (last_hb_ns_.load() != 0 && newest_t >= t_ns); });
+  while (!q.empty() && time_of(q.front()) <= t_ns) {
+    out.push_back(q.front());
+    q.pop_front();
+  }
+  return ok && !stop_.load();
+}
+
+bool AutopilotLink::takeImuUpTo(int64_t t_ns, std::vector<ImuSample>& out) {
+  return takeUpTo(imu_q_, newest_imu_t_, t_ns, out, [](const ImuSample& s) { return s.t_ns; });
+}
+
+bool AutopilotLink::takeAttitudeUpTo(int64_t t_ns, std::vector<std::pair<int64_t, Eigen::Quaterniond>>& out) {
+  return takeUpTo(att_q_, newest_att_t_, t_ns, out, [](const std::pair<int64_t, Eigen::Quaterniond>& a) { return a.first; });
+}
+
+Eigen::Quaterniond AutopilotLink::attitudeFromAutopilot(const mavlink::AttitudeQuaternion& m) const {
+  // q: body FRD -> NED. Our world is z-up (ENU: x east, y north, z up); the graph's IMU axes are
+  // R_imu_autopilot * FRD. q_world_imu = R_enu_ned * q_ned_frd * R_frd_imu.
+  Eigen::Matrix3d R_enu_ned;
+  R_enu_ned << 0, 1, 0, 1, 0, 0, 0, 0, -1;
+  const Eigen::Quaterniond q_ned_frd(m.q1, m.q2, m.q3, m.q4);
+  const Eigen::Matrix3d R = R_enu_ned * q_ned_frd.normalized().toRotationMatrix() * R_imu_ap_.transpose();
+  return Eigen::Quaterniond(R).normalized();
+}
+
+std::string AutopilotLink::describe() const { return transport_->describe(); }
+
+std::string AutopilotLink::summary() const {
+  uint64_t txf, txe;
+  mavlink::CommandSender::Stats cs;
+  uint64_t decisions, texts;
+  {
+    std::lock_guard<std::mutex> pl(pub_mu_);
+    decisions = tx_decisions_;
+    texts = tx_statustext_;
+  }
+  {
+    std::lock_guard<std::mutex> tl(tx_mu_);
+    txf = tx_frames_;
+    txe = tx_failed_;
+    cs = commands_.stats();
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto& ps = parser_.stats();
+  return fmt::format(
+      "mavlink: {} | rx {} frames: heartbeat {}, imu {}, attitude {}, altitude {}, timesync {}, system_time {}, ack {}, "
+      "other {}, other systems {}; rejected: garbage {} B, bad crc {}, unknown id {}, bad length {}; imu unmapped {}, "
+      "queue drops {} | tx {} frames ({} failed), LZ_SAFE {}, STATUSTEXT {} | abort commands {}, sent {}, retries {}, "
+      "accepted {}, refused {}, failed {}, last ack {:.1f} ms | time sync {} (offset {:.3f} ms, rtt {:.2f} ms)\n",
+      transport_->describe(), ps.frames, rx_heartbeat_, rx_imu_, rx_attitude_, rx_altitude_, rx_timesync_, rx_system_time_,
+      rx_ack_, rx_other_, rx_foreign_, ps.garbage_bytes, ps.bad_crc, ps.unknown_id, ps.bad_length, imu_unmapped_,
+      imu_queue_drops_, txf, txe, decisions, texts, cs.commands, cs.sent, cs.retries, cs.accepted, cs.refused,
+      cs.failed, cs.last_ack_ms, sync_.valid() ? "valid" : "none", 1e-6 * static_cast<double>(sync_.offsetNs()),
+      sync_.lastRttMs());
+}
+
+}  // namespace lz::pipeline
