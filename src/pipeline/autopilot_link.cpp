@@ -415,6 +415,11 @@ Eigen::Quaterniond AutopilotLink::attitudeFromAutopilot(const mavlink::AttitudeQ
   return Eigen::Quaterniond(R).normalized();
 }
 
+uint64_t AutopilotLink::framesReceived() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return parser_.stats().frames;
+}
+
 std::string AutopilotLink::describe() const { return transport_->describe(); }
 
 std::string AutopilotLink::summary() const {

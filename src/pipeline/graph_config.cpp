@@ -205,9 +205,9 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
              "band hint before a height is measured: none, downward DISTANCE_SENSOR, or ALTITUDE.bottom_clearance");
     c.choice("time_base", m.time_base, {"autopilot", "timesync"},
              "autopilot: frame times are the autopilot's clock (hardware-synced, sim); timesync: TIMESYNC maps it to capture time");
-    c.field("imu_roll_deg", m.imu_roll_deg, -360, 360, "autopilot body to IMU axes: roll about x (FRD to FLU = 180)");
+    c.field("imu_roll_deg", m.imu_roll_deg, -360, 360, "autopilot body (FRD) to the IMU axes (= the left camera's): roll about x");
     c.field("imu_pitch_deg", m.imu_pitch_deg, -360, 360, "then pitch about y");
-    c.field("imu_yaw_deg", m.imu_yaw_deg, -360, 360, "then yaw about z");
+    c.field("imu_yaw_deg", m.imu_yaw_deg, -360, 360, "then yaw about z (camera looking down, image top to the nose: -90)");
     c.field("heartbeat_timeout_ms", m.heartbeat_timeout_ms, 1, 60000, "no autopilot heartbeat this long: ABORT autopilot");
     c.field("imu_timeout_ms", m.imu_timeout_ms, 1, 60000, "no autopilot IMU/attitude this long (when used): ABORT autopilot");
     c.field("altitude_max_age_ms", m.altitude_max_age_ms, 1, 60000, "altitude hints older than this are not used");

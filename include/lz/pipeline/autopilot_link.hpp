@@ -51,7 +51,8 @@ struct MavlinkConfig {
   std::string time_base = "autopilot";         ///< autopilot: frames carry its clock; timesync: map it to steady_clock
   double imu_roll_deg = 0;                     ///< autopilot body axes to the graph's IMU axes: roll (x) ...
   double imu_pitch_deg = 0;                    ///< ... then pitch (y) ...
-  double imu_yaw_deg = 0;                      ///< ... then yaw (z); FRD to FLU is roll 180
+  double imu_yaw_deg = 0;                      ///< ... then yaw (z). The IMU axes are cam0's: a camera looking
+                                               ///< down, image top to the nose, is yaw -90 from FRD
   double heartbeat_timeout_ms = 1500;          ///< autopilot heartbeat older than this: ABORT autopilot
   double imu_timeout_ms = 100;                 ///< autopilot IMU/attitude older than this: ABORT autopilot
   double altitude_max_age_ms = 500;            ///< an older altitude hint is not used
@@ -104,6 +105,8 @@ class AutopilotLink {
   std::string health() const;
   /// The latest altitude hint (m above ground) if fresher than altitude_max_age_ms, else NaN.
   double altitudeHintM() const;
+  /// Frames the parser delivered so far (any thread).
+  uint64_t framesReceived() const;
   /// steady_clock of the last autopilot heartbeat (0 = none yet).
   int64_t lastHeartbeatNs() const { return last_hb_ns_.load(); }
   std::string describe() const;

@@ -8,6 +8,8 @@
 //  - Decodes everything the pipeline sends and checks its CRC (node-mavlink's splitter counts
 //    invalid packets), answers TIMESYNC requests, and ACKs COMMAND_LONG (after ignoring the first
 //    --ignore-commands attempts, to exercise the retries).
+//  - --clock-offset-s X gives the autopilot a clock of its own (CLOCK_MONOTONIC - X) for TIMESYNC
+//    answers; --stamp now stamps each IMU sample with that clock as it goes out.
 //  - Writes a JSON report to --report every 100 ms and when it gets SIGTERM.
 //
 // The IMU CSV: t_ns,gx,gy,gz,ax,ay,az per line (rad/s, m/s^2, the graph's IMU axes). --roll-deg R
@@ -33,6 +35,11 @@ const ignoreCommands = Number(arg('ignore-commands', '0'));
 const rollDeg = Number(arg('roll-deg', '0'));
 const distanceM = Number(arg('distance-m', '-1'));
 const sysid = Number(arg('sysid', '1'));
+// The autopilot's own clock: CLOCK_MONOTONIC minus this (it "booted" later than the host).
+const clockOffsetNs = BigInt(Math.round(Number(arg('clock-offset-s', '0')) * 1e9));
+// file: IMU times from the CSV (sim time, as a hardware-synced rig shares it); now: the autopilot's
+// clock when the sample goes out (what the pipeline must map with TIMESYNC).
+const stamp = arg('stamp', 'file');
 const compid = Number(arg('compid', '1'));
 
 const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
@@ -60,6 +67,7 @@ const report = {
   heartbeat_stopped_ns: null, imu_stopped_ns: null, last_heartbeat_sent_ns: null, last_imu_sent_ns: null,
 };
 const nowNs = () => process.hrtime.bigint();
+const apClockNs = () => nowNs() - clockOffsetNs;
 const writeReport = () => {
   if (reportPath) fs.writeFileSync(reportPath + '.tmp', JSON.stringify(report, (k, v) => (typeof v === 'bigint' ? v.toString() : v)));
   if (reportPath) fs.renameSync(reportPath + '.tmp', reportPath);
@@ -88,7 +96,7 @@ reader.on('data', (packet) => {
   } else if (clazz === common.TimeSync) {
     if (data.tc1 === 0n || data.tc1 === 0) {
       const r = new common.TimeSync();
-      r.tc1 = nowNs();
+      r.tc1 = apClockNs();
       r.ts1 = BigInt(data.ts1);
       send(r);
       report.timesync_answered++;
@@ -135,15 +143,16 @@ function tick() {
   if (!imuOn && report.imu_stopped_ns === null) report.imu_stopped_ns = now;
   while (imuOn && next < samples.length && samples[next].t - samples[0].t <= now - t0) {
     const s = samples[next++];
+    const tNs = stamp === 'now' ? apClockNs() : s.t;
     if (imuMsg === 'scaled_imu') {
       const m = new common.ScaledImu();
-      m.timeBootMs = Number(s.t / 1000000n);
+      m.timeBootMs = Number(tNs / 1000000n);
       [m.xgyro, m.ygyro, m.zgyro] = s.g.map((v) => Math.round(v * 1000));
       [m.xacc, m.yacc, m.zacc] = s.a.map((v) => Math.round(v / 9.80665e-3));
       send(m);
     } else {
       const m = new common.HighresImu();
-      m.timeUsec = s.t / 1000n;
+      m.timeUsec = tNs / 1000n;
       [m.xgyro, m.ygyro, m.zgyro] = s.g;
       [m.xacc, m.yacc, m.zacc] = s.a;
       m.fieldsUpdated = 0x3f;
@@ -153,7 +162,7 @@ function tick() {
     report.last_imu_sent_ns = nowNs();
     if (distanceM > 0 && next % 10 === 0) {
       const d = new common.DistanceSensor();
-      d.timeBootMs = Number(s.t / 1000000n);
+      d.timeBootMs = Number(tNs / 1000000n);
       d.minDistance = 10;
       d.maxDistance = 4000;
       d.currentDistance = Math.round(distanceM * 100);

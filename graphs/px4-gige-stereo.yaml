@@ -1,0 +1,74 @@
+# A PX4 drone with two GigE Vision cameras and no camera-side IMU: the IMU, the clock and the landing
+# controller are the autopilot's, over MAVLink v2 (README, "Autopilot link").
+#  - PX4: a MAVLink instance on the companion link, e.g. TELEM2 at 921600 baud in onboard mode
+#    (MAV_1_CONFIG = TELEM 2, MAV_1_MODE = Onboard, SER_TEL2_BAUD = 921600), streaming HIGHRES_IMU at
+#    200 Hz and DISTANCE_SENSOR (MAV_1_RATE high enough, or MAV_CMD_SET_MESSAGE_INTERVAL).
+#  - SITL or an Ethernet link instead: endpoint udpin:0.0.0.0:14540 (PX4's onboard port).
+#  - Cameras: hardware-triggered by the flight controller's camera trigger output, as in
+#    gige-stereo-mono8.yaml. Their frames are matched to the autopilot's IMU through TIMESYNC
+#    (time_base: timesync): the frame's host capture time against the IMU mapped to the host clock.
+source:
+  type: aravis
+  camera:
+    left_id: Basler-acA1440-220um-40123456    # vendor-model-serial as Aravis lists it (or the serial, or an IP)
+    right_id: Basler-acA1440-220um-40123457
+    width: 1440
+    height: 1080
+    offset_x: 0
+    offset_y: 0
+    pixel_format: Mono8
+    trigger: hardware
+    trigger_source: Line1          # the opto-isolated input on Basler ace; FLIR Blackfly S: Line0
+    frame_rate: 0                  # set by the trigger pulses (30 Hz)
+    exposure_us: 2000              # short: the drone moves and vibrates
+    gain: 0
+    packet_size: 8192              # jumbo frames on the link (MTU 9000); 1500-byte links: 1444
+    buffers: 8
+    pairing: frame_id              # both cameras count the same pulses; offset learned from arrival times
+    pair_tolerance_ms: 5
+    timeout_ms: 150                # 4.5 missed pulses at 30 Hz = camera lost: ABORT camera, reconnect
+    reconnect_ms: 200
+calibration:
+  path: calib/gige-stereo-mono8.yaml   # TEMPLATE values: replace with your rig's calibration
+rectify:
+  alpha: 0
+matcher:
+  type: bm
+  num_disparities: 128
+  block_size: 15
+grid:
+  cell_size_m: 0.5
+  cells_per_side: 6
+  pixel_stride: 2
+footprint:
+  size_m: 1.0
+  max_slope_deg: 10
+  max_roughness_m: 0.05
+runtime:
+  threads: 2
+  max_in_flight: 1
+  decision_deadline_ms: 150
+mavlink:
+  enabled: true
+  endpoint: serial:/dev/ttyTHS1:921600   # Jetson's UART on the carrier board; Raspberry Pi: /dev/ttyAMA0
+  system_id: 1                  # the autopilot's system
+  component_id: 191             # MAV_COMP_ID_ONBOARD_COMPUTER
+  target_system: 1
+  target_component: 1           # MAV_COMP_ID_AUTOPILOT1
+  imu: highres_imu              # the Madgwick node's samples come from the autopilot
+  # PX4's body axes are FRD; the graph's IMU axes are the left camera's (x right, y down, z along the
+  # view). Looking down with the image top toward the nose: x = right, y = back, z = down = yaw -90.
+  imu_roll_deg: 0
+  imu_pitch_deg: 0
+  imu_yaw_deg: -90
+  attitude: madgwick            # or autopilot: PX4's own ATTITUDE_QUATERNION (EKF2) instead
+  altitude_hint: distance_sensor  # a downward rangefinder narrows the disparity band before the first height
+  time_base: timesync
+  timesync_period_ms: 1000
+  heartbeat_timeout_ms: 1500    # PX4 sends HEARTBEAT at 1 Hz: one lost is tolerated, two are not
+  imu_timeout_ms: 50            # 10 missed samples at 200 Hz
+  decision_period_ms: 0         # LZ_SAFE with every decision
+  abort_command: 193            # MAV_CMD_DO_PAUSE_CONTINUE ...
+  abort_param1: 0               # ... 0 = hold position
+  ack_timeout_ms: 250
+  max_retries: 3
