@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -259,8 +260,19 @@ TEST(AutopilotLink, HeartbeatLossBecomesAbortAutopilotOnTimeAndTheHoldCommandIsA
   EXPECT_EQ(cmds[0]["confirmation"].get<int>(), 0);
   EXPECT_EQ(cmds[1]["confirmation"].get<int>(), 1);
   EXPECT_GE(live.report["acks_sent"].get<int>(), 1);
-  EXPECT_NE(live.run.result.mavlink.find("abort commands 1, sent 2, retries 1, accepted 1"), std::string::npos)
-      << "one change to ABORT, one command, acknowledged on its second send: " << live.run.result.mavlink;
+  // Every change to ABORT sent one command (a slow machine may also have had a deadline ABORT before
+  // the heartbeat stopped); only the first send was ignored, so one retry, and every command ACKed.
+  const std::string& s = live.run.result.mavlink;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(s, m, std::regex("abort commands (\\d+), sent (\\d+), retries (\\d+), accepted (\\d+), "
+                                                 "refused (\\d+), failed (\\d+)")))
+      << s;
+  const int commands = std::stoi(m[1]);
+  EXPECT_GE(commands, 1) << s;
+  EXPECT_EQ(std::stoi(m[2]), commands + 1) << s;
+  EXPECT_EQ(std::stoi(m[3]), 1) << s;
+  EXPECT_EQ(std::stoi(m[4]), commands) << s;
+  EXPECT_EQ(std::stoi(m[6]), 0) << s;
   EXPECT_EQ(live.report["crc_invalid"].get<int>(), 0);
   std::printf("first ABORT autopilot %.1f ms after the last heartbeat (timeout %.0f ms)\n%s", after_ms, timeout_ms,
               live.run.result.mavlink.c_str());
