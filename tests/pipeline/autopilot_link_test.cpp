@@ -103,6 +103,10 @@ TEST(AutopilotLinkParts, AHostileStreamIsCountedAndTheHeartbeatsInItStillKeepThe
     health.push_back(h);
   };
   link.start(hooks);
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(mu);
+    return !health.empty();
+  })) << "the link reports its first state before the autopilot is heard";
   auto ap = lz::mavlink::openTransport("udpout:127.0.0.1:" + std::to_string(portOf(link)));
   std::mt19937 rng(3);
   lz::mavlink::Heartbeat hb;
