@@ -165,7 +165,6 @@ class AutopilotLink {
   int last_value_ = 2;  // not a decision
   std::string last_text_;
   int64_t last_value_ns_ = 0;
-  bool abort_pending_ = false;
   uint64_t tx_decisions_ = 0, tx_statustext_ = 0;
   std::string health_;  // the last one reported to hooks_.health (send thread only)
 };
