@@ -80,12 +80,16 @@ size_t UdpTransport::receive(uint8_t* buf, size_t cap, int timeout_ms) {
   socklen_t len = sizeof(from);
   const ssize_t r = ::recvfrom(fd_, buf, cap, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&from), &len);
   if (r <= 0) return 0;  // ICMP port unreachable from an earlier send, and the like: not fatal on UDP
-  if (mode_ == Mode::Listen) {
-    std::lock_guard<std::mutex> lock(mu_);
-    peer_ = from;
-    have_peer_ = true;
-  }
+  last_from_ = from;
+  have_from_ = true;
   return static_cast<size_t>(r);
+}
+
+void UdpTransport::confirmPeer() {
+  if (mode_ != Mode::Listen || !have_from_) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  peer_ = last_from_;
+  have_peer_ = true;
 }
 
 std::string UdpTransport::describe() const { return name_ + " (local port " + std::to_string(local_port_) + ")"; }

@@ -28,7 +28,8 @@ int valueOf(Decision d) {
 
 AutopilotLink::AutopilotLink(const MavlinkConfig& cfg, const std::string& file, bool deterministic)
     : cfg_(cfg), det_(deterministic), t0_ns_(steadyNowNs()),
-      commands_(mavlink::CommandSenderConfig{static_cast<int64_t>(cfg.ack_timeout_ms * 1e6), cfg.max_retries}) {
+      commands_(mavlink::CommandSenderConfig{static_cast<int64_t>(cfg.ack_timeout_ms * 1e6), cfg.max_retries}),
+      sync_(mavlink::TimeSyncConfig{static_cast<int64_t>(cfg.timesync_max_rtt_ms * 1e6)}) {
   R_imu_ap_ = (Eigen::AngleAxisd(cfg.imu_yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ()) *
                Eigen::AngleAxisd(cfg.imu_pitch_deg * kDegToRad, Eigen::Vector3d::UnitY()) *
                Eigen::AngleAxisd(cfg.imu_roll_deg * kDegToRad, Eigen::Vector3d::UnitX()))
@@ -50,7 +51,10 @@ void AutopilotLink::start(Hooks hooks) {
 }
 
 void AutopilotLink::stop() {
-  stop_.store(true);
+  {
+    std::lock_guard<std::mutex> lock(mu_);  // a waiter in takeUpTo sees it, never misses the wake-up
+    stop_.store(true);
+  }
   cv_.notify_all();
   if (rx_.joinable()) rx_.join();
   if (tx_.joinable()) tx_.join();
@@ -83,7 +87,10 @@ void AutopilotLink::pushImu(const ImuSample& s) {
 
 void AutopilotLink::handle(const mavlink::Frame& f) {
   const int64_t now = steadyNowNs();
-  const bool from_autopilot = f.sysid == cfg_.target_system;
+  // The autopilot's system and component; a rangefinder or altimeter may be another component of it.
+  const bool altitude_msg = f.msgid == mavlink::DistanceSensor::kId || f.msgid == mavlink::Altitude::kId;
+  const bool from_autopilot = f.sysid == cfg_.target_system && (altitude_msg || f.compid == cfg_.target_component);
+  std::string log_line;
   ImuSample sample;
   bool have_sample = false;
   std::optional<std::pair<int64_t, Eigen::Quaterniond>> att;
@@ -95,12 +102,8 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
     }
     switch (f.msgid) {
       case mavlink::Heartbeat::kId:
-        if (f.compid == cfg_.target_component) {
-          ++rx_heartbeat_;
-          last_hb_ns_.store(now);
-        } else {
-          ++rx_foreign_;
-        }
+        ++rx_heartbeat_;
+        last_hb_ns_.store(now);
         break;
       case mavlink::HighresImu::kId:
       case mavlink::ScaledImu::kId: {
@@ -174,6 +177,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
             m.current_distance >= m.min_distance && m.current_distance <= m.max_distance && m.current_distance > 0) {
           altitude_m_ = 0.01 * m.current_distance;
           altitude_rx_ns_ = now;
+          altitude_t_ns_ = mapTimeNs(static_cast<int64_t>(m.time_boot_ms) * 1'000'000);
         }
         break;
       }
@@ -184,6 +188,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         if (cfg_.altitude_hint == "altitude" && std::isfinite(m.bottom_clearance) && m.bottom_clearance > 0) {
           altitude_m_ = m.bottom_clearance;
           altitude_rx_ns_ = now;
+          altitude_t_ns_ = mapTimeNs(static_cast<int64_t>(m.time_usec) * 1000);
         }
         break;
       }
@@ -191,9 +196,16 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         mavlink::Timesync m;
         mavlink::decode(f, m);
         ++rx_timesync_;
-        if (m.tc1 == 0) {
+        // Addressed to someone else (a ground station's sync): not ours to answer or use.
+        const bool for_us = (m.target_system == 0 || m.target_system == cfg_.system_id) &&
+                            (m.target_component == 0 || m.target_component == cfg_.component_id);
+        if (!for_us) {
+          ++rx_foreign_;
+        } else if (m.tc1 == 0) {
           // The autopilot asks for our clock (PX4 does, to sync with the companion): answer it.
-          const mavlink::Timesync a = mavlink::TimeSync::answer(m, now);
+          mavlink::Timesync a = mavlink::TimeSync::answer(m, now);
+          a.target_system = f.sysid;
+          a.target_component = f.compid;
           lock.unlock();
           sendMessage(a);
           lock.lock();
@@ -215,12 +227,13 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         uint8_t result = 0;
         {
           std::lock_guard<std::mutex> tl(tx_mu_);
-          answered = commands_.onAck(m, f.sysid, f.compid, now);
+          answered = commands_.onAck(m, f.sysid, f.compid, static_cast<uint8_t>(cfg_.system_id),
+                                     static_cast<uint8_t>(cfg_.component_id), now);
           result = commands_.lastResult();
         }
         lock.lock();
-        if (answered && hooks_.log && result != mavlink::kMavResultInProgress) {
-          hooks_.log(fmt::format("mavlink: command {} answered: MAV_RESULT {}", m.command, result));
+        if (answered && result != mavlink::kMavResultInProgress) {
+          log_line = fmt::format("mavlink: command {} answered: MAV_RESULT {}", m.command, result);
         }
         break;
       }
@@ -230,20 +243,24 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
     }
   }
   cv_.notify_all();
+  if (!log_line.empty() && hooks_.log) hooks_.log(log_line);
   if (have_sample && hooks_.imu) hooks_.imu(sample);
   if (att && hooks_.attitude) hooks_.attitude(att->first, att->second);
 }
 
 void AutopilotLink::rxLoop() {
   std::vector<uint8_t> buf(65536);
+  std::string last_error;
   while (!stop_.load()) {
     size_t n = 0;
     try {
       n = transport_->receive(buf.data(), buf.size(), 50);
+      last_error.clear();
     } catch (const std::exception& e) {
-      // A serial device that is gone: the link is dead, health says so (no heartbeat); retry slowly.
-      if (hooks_.log) hooks_.log(std::string("mavlink: ") + e.what());
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      // A serial device that is gone: health says so (no heartbeat); the transport reopens it.
+      if (e.what() != last_error && hooks_.log) hooks_.log(std::string("mavlink: ") + e.what());
+      last_error = e.what();
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
       continue;
     }
     if (n == 0) continue;
@@ -252,6 +269,9 @@ void AutopilotLink::rxLoop() {
       std::lock_guard<std::mutex> lock(mu_);
       parser_.feed(buf.data(), n, [&](const mavlink::Frame& f) { frames.push_back(f); });
     }
+    bool autopilot_spoke = false;
+    for (const auto& f : frames) autopilot_spoke |= f.sysid == cfg_.target_system;
+    if (autopilot_spoke) transport_->confirmPeer();  // udpin: answer this sender from now on
     for (const auto& f : frames) handle(f);
   }
 }
@@ -277,12 +297,12 @@ std::string AutopilotLink::health() const {
   return healthAt(steadyNowNs());
 }
 
-double AutopilotLink::altitudeHintM() const {
+double AutopilotLink::altitudeHintM(int64_t t_sensor_ns) const {
   std::lock_guard<std::mutex> lock(mu_);
-  if (!std::isfinite(altitude_m_) || nsToMs(steadyNowNs() - altitude_rx_ns_) > cfg_.altitude_max_age_ms) {
-    return std::numeric_limits<double>::quiet_NaN();
-  }
-  return altitude_m_;
+  if (!std::isfinite(altitude_m_)) return std::numeric_limits<double>::quiet_NaN();
+  // Deterministic: by the reading's own time, so that a replay gives the same hints at any speed.
+  const double age_ms = det_ ? std::abs(nsToMs(t_sensor_ns - altitude_t_ns_)) : nsToMs(steadyNowNs() - altitude_rx_ns_);
+  return age_ms > cfg_.altitude_max_age_ms ? std::numeric_limits<double>::quiet_NaN() : altitude_m_;
 }
 
 void AutopilotLink::txLoop() {
@@ -304,7 +324,10 @@ void AutopilotLink::txLoop() {
       next_hb = now + static_cast<int64_t>(cfg_.heartbeat_period_ms * 1e6);
     }
     if (cfg_.time_base == "timesync" && now >= next_sync) {
-      sendMessage(mavlink::TimeSync::request(now));
+      mavlink::Timesync req = mavlink::TimeSync::request(now);
+      req.target_system = static_cast<uint8_t>(cfg_.target_system);
+      req.target_component = static_cast<uint8_t>(cfg_.target_component);
+      sendMessage(req);
       next_sync = now + static_cast<int64_t>(cfg_.timesync_period_ms * 1e6);
     }
     std::optional<mavlink::CommandLong> resend;
@@ -316,6 +339,7 @@ void AutopilotLink::txLoop() {
       st_after = commands_.state();
     }
     if (resend) sendMessage(*resend);
+    rearmHoldCommand(now);
     if (st_before == mavlink::CommandSender::State::Waiting && st_after == mavlink::CommandSender::State::Failed &&
         hooks_.log) {
       hooks_.log(fmt::format("mavlink: abort command {} not acknowledged after {} retries", cfg_.abort_command,
@@ -355,8 +379,12 @@ void AutopilotLink::publish(const DecisionRecord& r) {
     ++tx_decisions_;
     last_value_ns_ = now;
   }
+  // A new decision at once; a new reason for the same decision (the figures in it change every
+  // frame) at most every statustext_period_ms, so that a telemetry radio is not flooded.
   const std::string text = fmt::format("LZ {}: {}", toString(r.decision), r.reason);
-  if (text != last_text_) {
+  const bool text_due = r.decision != last_text_decision_ || last_text_.empty() ||
+                        now - last_text_ns_ >= static_cast<int64_t>(cfg_.statustext_period_ms * 1e6);
+  if (text != last_text_ && text_due) {
     mavlink::StatusText st;
     st.severity = r.decision == Decision::Abort ? mavlink::kSeverityWarning
                   : r.decision == Decision::Land ? mavlink::kSeverityInfo
@@ -365,24 +393,48 @@ void AutopilotLink::publish(const DecisionRecord& r) {
     sendMessage(st);
     ++tx_statustext_;
     last_text_ = text;
+    last_text_decision_ = r.decision;
+    last_text_ns_ = now;
   }
   // The hold command goes to an autopilot that has been heard: before its first heartbeat nobody
   // listens, and nothing is landing yet.
-  if (changed && r.decision == Decision::Abort && cfg_.abort_command > 0 && last_hb_ns_.load() != 0) {
-    mavlink::CommandLong c;
-    c.command = static_cast<uint16_t>(cfg_.abort_command);
-    c.param[0] = static_cast<float>(cfg_.abort_param1);
-    c.param[1] = static_cast<float>(cfg_.abort_param2);
-    c.target_system = static_cast<uint8_t>(cfg_.target_system);
-    c.target_component = static_cast<uint8_t>(cfg_.target_component);
-    mavlink::CommandLong first;
-    {
-      std::lock_guard<std::mutex> tl(tx_mu_);
-      first = commands_.start(c, now);
-    }
-    sendMessage(first);
-  }
+  if (changed && r.decision == Decision::Abort && cfg_.abort_command > 0 && last_hb_ns_.load() != 0) sendHoldCommand(now);
   last_value_ = value;
+}
+
+void AutopilotLink::sendHoldCommand(int64_t now) {
+  mavlink::CommandLong c;
+  c.command = static_cast<uint16_t>(cfg_.abort_command);
+  c.param[0] = static_cast<float>(cfg_.abort_param1);
+  c.param[1] = static_cast<float>(cfg_.abort_param2);
+  c.target_system = static_cast<uint8_t>(cfg_.target_system);
+  c.target_component = static_cast<uint8_t>(cfg_.target_component);
+  mavlink::CommandLong first;
+  {
+    std::lock_guard<std::mutex> tl(tx_mu_);
+    first = commands_.start(c, now);
+    hold_started_ns_ = now;
+  }
+  sendMessage(first);
+}
+
+void AutopilotLink::rearmHoldCommand(int64_t now) {
+  // While ABORT lasts, a hold command that failed or was refused is tried again every
+  // kHoldRearmNs: an autopilot that missed it (or was busy) still hears it.
+  if (cfg_.abort_command <= 0) return;
+  bool aborting;
+  {
+    std::lock_guard<std::mutex> pl(pub_mu_);
+    aborting = last_value_ == 0;
+  }
+  bool due;
+  {
+    std::lock_guard<std::mutex> tl(tx_mu_);
+    const auto st = commands_.state();
+    due = (st == mavlink::CommandSender::State::Failed || st == mavlink::CommandSender::State::Refused) &&
+          now - hold_started_ns_ >= kHoldRearmNs;
+  }
+  if (aborting && due && last_hb_ns_.load() != 0) sendHoldCommand(now);
 }
 
 template <class T, class TimeOf>

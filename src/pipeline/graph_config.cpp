@@ -213,6 +213,10 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("altitude_max_age_ms", m.altitude_max_age_ms, 1, 60000, "altitude hints older than this are not used");
     c.field("heartbeat_period_ms", m.heartbeat_period_ms, 10, 60000, "our HEARTBEAT period");
     c.field("timesync_period_ms", m.timesync_period_ms, 10, 60000, "TIMESYNC request period (time_base timesync)");
+    c.field("timesync_max_rtt_ms", m.timesync_max_rtt_ms, 0.1, 10000,
+            "TIMESYNC replies slower than this are not used (a 57600-baud UART needs about 20)");
+    c.field("statustext_period_ms", m.statustext_period_ms, 0, 60000,
+            "STATUSTEXT for a new reason with the same decision at most this often (a new decision: at once)");
     c.field("decision_period_ms", m.decision_period_ms, 0, 60000, "LZ_SAFE at most this often, changes at once (0 = every decision)");
     c.field("abort_command", m.abort_command, 0, 65535, "COMMAND_LONG sent on ABORT (193 = DO_PAUSE_CONTINUE; 0 = none)");
     c.field("abort_param1", m.abort_param1, -1e9, 1e9, "its param1 (DO_PAUSE_CONTINUE: 0 = hold)");
@@ -357,6 +361,10 @@ void finalizeGraphConfig(GraphConfig& g) {
     throw InputError(f, "mavlink.imu",
                      "expected source with mavlink.attitude autopilot (the autopilot's attitude replaces the Madgwick filter "
                      "and its IMU), got " + g.mavlink.imu);
+  }
+  if (g.mavlink.enabled && g.mavlink.time_base == "timesync" && g.runtime.deterministic) {
+    throw InputError(f, "mavlink.time_base",
+                     "expected autopilot with runtime.deterministic (a replay has no live clock to map with TIMESYNC)");
   }
   if (g.runtime.deterministic) g.runtime.threads = 1;
   g.grid.cloud.roi_half_m = 0.5 * g.grid.grid.cell_size_m * g.grid.grid.cells_per_side;

@@ -92,7 +92,9 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   const bool ap_attitude = link && cfg_.mavlink.attitude == "autopilot";
   uint64_t source_imu_skipped = 0;
   if (link) {
-    if (cfg_.mavlink.altitude_hint != "none") graph->setAltitudeHint([l = link.get()] { return l->altitudeHintM(); });
+    if (cfg_.mavlink.altitude_hint != "none") {
+      graph->setAltitudeHint([l = link.get()](int64_t t) { return l->altitudeHintM(t); });
+    }
     AutopilotLink::Hooks hooks;
     if (!det) {
       // Live: samples go straight into the graph from the link's receive thread, and the link's
@@ -105,6 +107,8 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       hooks.health = [&sink](const std::string& why) { sink.setOverride(why.empty() ? "" : AutopilotLink::kReason); };
     }
     if (log) hooks.log = [log](const std::string& m) { *log << "lz: " << m << std::endl; };
+    // Unhealthy until its first check says otherwise: nothing lands before the autopilot is heard.
+    if (!det) sink.setOverride(AutopilotLink::kReason);
     link->start(std::move(hooks));
     if (log) *log << "lz: mavlink " << link->describe() << std::endl;
   }
@@ -305,6 +309,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     stats.done.store(true);
     stats.cv.notify_all();
     if (stats.thread.joinable()) stats.thread.join();
+    if (link) link->stop();  // no override after the sink's final flush
     sink.stop();
     if (producer_error) std::rethrow_exception(producer_error);
   }

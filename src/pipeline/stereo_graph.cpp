@@ -209,7 +209,7 @@ void StereoGraph::build() {
           double hint = std::numeric_limits<double>::quiet_NaN();
           if (cfg_.matcher.band.enabled) {
             hint = heightAt(in.hdr.t_sensor_ns);
-            if (!std::isfinite(hint) && altitude_hint_) hint = altitude_hint_();
+            if (!std::isfinite(hint) && altitude_hint_) hint = altitude_hint_(in.hdr.t_sensor_ns);
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
           }
@@ -519,7 +519,13 @@ void StereoGraph::submitAttitude(int64_t t_ns, const Eigen::Quaterniond& q_world
     imu_state_.store(static_cast<int>(ImuState::NonFinite), std::memory_order_relaxed);
     return;
   }
-  if (t_ns <= imu_last_t_ns_.load(std::memory_order_relaxed)) {
+  const int64_t last = imu_last_t_ns_.load(std::memory_order_relaxed);
+  if (last != std::numeric_limits<int64_t>::min() && t_ns < last - kImuClockResetNs) {
+    // The autopilot rebooted or its clock was re-synced: start the attitude again, as the IMU node does.
+    mon_.imu_clock_resets.fetch_add(1, std::memory_order_relaxed);
+    attitude_.reset();
+  } else if (t_ns <= last) {
+    mon_.imu_not_increasing.fetch_add(1, std::memory_order_relaxed);
     imu_state_.store(static_cast<int>(ImuState::NotIncreasing), std::memory_order_relaxed);
     return;
   }
@@ -528,6 +534,6 @@ void StereoGraph::submitAttitude(int64_t t_ns, const Eigen::Quaterniond& q_world
   imu_state_.store(static_cast<int>(ImuState::Ok), std::memory_order_relaxed);
 }
 
-void StereoGraph::setAltitudeHint(std::function<double()> hint_m) { altitude_hint_ = std::move(hint_m); }
+void StereoGraph::setAltitudeHint(std::function<double(int64_t)> hint_m) { altitude_hint_ = std::move(hint_m); }
 
 }  // namespace lz::pipeline

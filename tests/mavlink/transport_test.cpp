@@ -26,7 +26,7 @@ std::vector<Frame> readFrames(Transport& t, int timeout_ms) {
   return got;
 }
 
-TEST(MavlinkTransport, UdpinAnswersWhoeverSpokeLastAndUdpoutHearsTheReply) {
+TEST(MavlinkTransport, UdpinAnswersTheConfirmedSenderAndUdpoutHearsTheReply) {
   auto listen = openTransport("udpin:127.0.0.1:0");
   const std::string d = listen->describe();
   const auto at = d.find("local port ");
@@ -41,6 +41,8 @@ TEST(MavlinkTransport, UdpinAnswersWhoeverSpokeLastAndUdpoutHearsTheReply) {
   auto got = readFrames(*listen, 2000);
   ASSERT_EQ(got.size(), 1u);
   EXPECT_EQ(got[0].msgid, Heartbeat::kId);
+  EXPECT_FALSE(listen->send(hb.data(), hb.size())) << "a datagram alone does not make its sender the peer";
+  listen->confirmPeer();  // the link does this once the datagram held a valid frame from the autopilot
 
   NamedValueInt v;
   v.value = 1;
@@ -54,6 +56,18 @@ TEST(MavlinkTransport, UdpinAnswersWhoeverSpokeLastAndUdpoutHearsTheReply) {
   EXPECT_EQ(back.name, "LZ_SAFE");
   EXPECT_EQ(back.value, 1);
   EXPECT_EQ(out->receive(nullptr, 0, 30), 0u) << "nothing more came";
+
+  // Garbage from a third socket is received but does not take the link over unless confirmed.
+  auto intruder = openTransport("udpout:127.0.0.1:" + std::to_string(port));
+  const uint8_t junk[] = {1, 2, 3};
+  ASSERT_TRUE(intruder->send(junk, sizeof junk));
+  std::vector<uint8_t> buf(64);
+  size_t n = 0;
+  for (int i = 0; i < 50 && n == 0; ++i) n = listen->receive(buf.data(), buf.size(), 20);
+  ASSERT_EQ(n, sizeof junk);
+  ASSERT_TRUE(listen->send(reply.data(), reply.size()));
+  EXPECT_EQ(readFrames(*out, 2000).size(), 1u) << "the reply still goes to the confirmed peer";
+  EXPECT_EQ(intruder->receive(buf.data(), buf.size(), 50), 0u);
 }
 
 TEST(MavlinkTransport, MalformedEndpointsAreRefusedWithTheReason) {

@@ -2,6 +2,11 @@
 // frames, the rangefinder altitude hint, and a hostile stream on the live socket.
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <random>
@@ -9,7 +14,9 @@
 
 #include "lz/mavlink/messages.hpp"
 #include "lz/mavlink/transport.hpp"
+#include "lz/core/error.hpp"
 #include "lz/pipeline/autopilot_link.hpp"
+#include "lz/pipeline/graph_config.hpp"
 
 namespace {
 
@@ -65,7 +72,7 @@ TEST(AutopilotLinkParts, TheAutopilotsAttitudePutsTheCameraAxesInTheZUpWorld) {
 TEST(AutopilotLinkParts, ADownwardRangefinderGivesTheAltitudeHintUntilItIsOld) {
   auto cfg = listenConfig();
   cfg.altitude_hint = "distance_sensor";
-  cfg.altitude_max_age_ms = 150;
+  cfg.altitude_max_age_ms = 1000;
   AutopilotLink link(cfg, "test.yaml", false);
   link.start({});
   auto ap = lz::mavlink::openTransport("udpout:127.0.0.1:" + std::to_string(portOf(link)));
@@ -78,16 +85,16 @@ TEST(AutopilotLinkParts, ADownwardRangefinderGivesTheAltitudeHintUntilItIsOld) {
     const auto f = lz::mavlink::frameOf(d, 0, 1, 1);
     ASSERT_TRUE(ap->send(f.data(), f.size()));
   };
-  EXPECT_TRUE(std::isnan(link.altitudeHintM()));
+  EXPECT_TRUE(std::isnan(link.altitudeHintM(0)));
   send(0, 250);  // forward-looking: not the height
   ASSERT_TRUE(eventually([&] { return link.framesReceived() == 1; }));
-  EXPECT_TRUE(std::isnan(link.altitudeHintM()));
+  EXPECT_TRUE(std::isnan(link.altitudeHintM(0)));
   send(25, 5000);  // beyond its max_distance: no reading
   send(25, 352);
   ASSERT_TRUE(eventually([&] { return link.framesReceived() == 3; }));
-  EXPECT_NEAR(link.altitudeHintM(), 3.52, 1e-9);
-  std::this_thread::sleep_for(std::chrono::milliseconds(250));
-  EXPECT_TRUE(std::isnan(link.altitudeHintM())) << "older than altitude_max_age_ms";
+  EXPECT_NEAR(link.altitudeHintM(0), 3.52, 1e-9);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  EXPECT_TRUE(std::isnan(link.altitudeHintM(0))) << "older than altitude_max_age_ms";
   link.stop();
 }
 
@@ -142,6 +149,142 @@ TEST(AutopilotLinkParts, AHostileStreamIsCountedAndTheHeartbeatsInItStillKeepThe
   ASSERT_FALSE(health.empty());
   EXPECT_EQ(health.front(), "no autopilot heartbeat yet");
   EXPECT_EQ(health.back(), "");
+}
+
+TEST(AutopilotLinkParts, ImuMessagesReachTheGraphInSiUnitsAndCameraAxesAtTheirOwnTimes) {
+  for (const std::string kind : {"highres_imu", "scaled_imu"}) {
+    auto cfg = listenConfig();
+    cfg.imu = kind;
+    cfg.imu_roll_deg = 180;  // FRD -> (x, -y, -z)
+    cfg.sync_wait_ms = 300;
+    AutopilotLink link(cfg, "test.yaml", true);  // deterministic: samples wait in the link's queue
+    link.start({});
+    auto ap = lz::mavlink::openTransport("udpout:127.0.0.1:" + std::to_string(portOf(link)));
+    auto sendFrame = [&](const std::vector<uint8_t>& f) { ASSERT_TRUE(ap->send(f.data(), f.size())); };
+    sendFrame(lz::mavlink::frameOf(lz::mavlink::Heartbeat{}, 0, 1, 1));
+    for (int i = 1; i <= 3; ++i) {
+      if (kind == "highres_imu") {
+        lz::mavlink::HighresImu m;
+        m.time_usec = static_cast<uint64_t>(i) * 5000;
+        m.xacc = 0.5f;
+        m.yacc = -0.25f;
+        m.zacc = -9.75f;
+        m.xgyro = 0.01f;
+        m.ygyro = 0.02f;
+        m.zgyro = -0.03f;
+        sendFrame(lz::mavlink::frameOf(m, static_cast<uint8_t>(i), 1, 1));
+      } else {
+        lz::mavlink::ScaledImu m;
+        m.time_boot_ms = static_cast<uint32_t>(i * 5);
+        m.xacc = 51;  // mG
+        m.yacc = -25;
+        m.zacc = -994;
+        m.xgyro = 10;  // mrad/s
+        m.ygyro = 20;
+        m.zgyro = -30;
+        sendFrame(lz::mavlink::frameOf(m, static_cast<uint8_t>(i), 1, 1));
+      }
+    }
+    std::vector<lz::ImuSample> got;
+    ASSERT_TRUE(link.takeImuUpTo(10'000'000, got)) << kind << ": " << link.summary();
+    ASSERT_EQ(got.size(), 2u) << kind << ": the samples up to 10 ms, the third stays queued";
+    EXPECT_EQ(got[0].t_ns, 5'000'000);
+    EXPECT_EQ(got[1].t_ns, 10'000'000);
+    const double tol = kind == "highres_imu" ? 1e-6 : 1e-9;
+    const double g = kind == "highres_imu" ? 1.0 : 9.80665e-3;
+    const Eigen::Vector3d a_frd = kind == "highres_imu" ? Eigen::Vector3d(0.5, -0.25, -9.75) : Eigen::Vector3d(51, -25, -994) * g;
+    const Eigen::Vector3d w_frd = kind == "highres_imu" ? Eigen::Vector3d(0.01, 0.02, -0.03) : Eigen::Vector3d(10, 20, -30) * 1e-3;
+    EXPECT_TRUE(got[0].accel_mps2.isApprox(Eigen::Vector3d(a_frd.x(), -a_frd.y(), -a_frd.z()), tol)) << got[0].accel_mps2.transpose();
+    EXPECT_TRUE(got[0].gyro_rad_s.isApprox(Eigen::Vector3d(w_frd.x(), -w_frd.y(), -w_frd.z()), tol)) << got[0].gyro_rad_s.transpose();
+    got.clear();
+    EXPECT_FALSE(link.takeImuUpTo(20'000'000, got)) << "no sample reaches 20 ms: the wait runs out";
+    EXPECT_EQ(got.size(), 1u) << "but the one at 15 ms is handed over";
+    link.stop();
+  }
+}
+
+TEST(AutopilotLinkParts, TheAutopilotsAttitudeReachesTheGraphAtItsTime) {
+  auto cfg = listenConfig();
+  cfg.attitude = "autopilot";
+  AutopilotLink link(cfg, "test.yaml", true);
+  EXPECT_TRUE(link.imuFromAutopilot()) << "the source's IMU is not used with the autopilot's attitude";
+  link.start({});
+  auto ap = lz::mavlink::openTransport("udpout:127.0.0.1:" + std::to_string(portOf(link)));
+  const auto hb = lz::mavlink::frameOf(lz::mavlink::Heartbeat{}, 0, 1, 1);
+  ASSERT_TRUE(ap->send(hb.data(), hb.size()));
+  lz::mavlink::AttitudeQuaternion m;
+  m.time_boot_ms = 40;
+  const auto f = lz::mavlink::frameOf(m, 1, 1, 1);
+  ASSERT_TRUE(ap->send(f.data(), f.size()));
+  std::vector<std::pair<int64_t, Eigen::Quaterniond>> got;
+  ASSERT_TRUE(link.takeAttitudeUpTo(40'000'000, got)) << link.summary();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].first, 40'000'000);
+  EXPECT_TRUE(got[0].second.isApprox(link.attitudeFromAutopilot(m)));
+  link.stop();
+}
+
+TEST(AutopilotLinkParts, ASerialDeviceCarriesTheLinkBothWays) {
+  // A pseudo-terminal pair stands in for the UART: the link opens the slave as its serial device.
+  int master = -1, slave = -1;
+  char name[128] = {};
+  ASSERT_EQ(::openpty(&master, &slave, name, nullptr, nullptr), 0);
+  termios t{};
+  ASSERT_EQ(::tcgetattr(master, &t), 0);
+  ::cfmakeraw(&t);
+  ASSERT_EQ(::tcsetattr(master, TCSANOW, &t), 0);
+  ::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
+  auto cfg = listenConfig();
+  cfg.endpoint = std::string("serial:") + name + ":921600";
+  cfg.heartbeat_period_ms = 20;
+  AutopilotLink link(cfg, "test.yaml", false);
+  link.start({});
+  EXPECT_NE(link.describe().find("serial"), std::string::npos);
+  // The autopilot's heartbeat, split in two writes as a UART delivers it.
+  const auto hb = lz::mavlink::frameOf(lz::mavlink::Heartbeat{}, 0, 1, 1);
+  ASSERT_EQ(::write(master, hb.data(), 4), 4);
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_EQ(::write(master, hb.data() + 4, hb.size() - 4), static_cast<ssize_t>(hb.size() - 4));
+  EXPECT_TRUE(eventually([&] { return link.lastHeartbeatNs() != 0; })) << link.summary();
+  // And ours comes out of the master side.
+  lz::mavlink::Parser p;
+  int ours = 0;
+  const bool heard = eventually([&] {
+    uint8_t buf[512];
+    const ssize_t n = ::read(master, buf, sizeof buf);
+    if (n > 0) {
+      p.feed(buf, static_cast<size_t>(n), [&](const lz::mavlink::Frame& f) {
+        lz::mavlink::Heartbeat h;
+        if (lz::mavlink::decode(f, h) && h.type == lz::mavlink::kMavTypeOnboardController && f.compid == 191) ++ours;
+      });
+    }
+    return ours > 0;
+  });
+  EXPECT_TRUE(heard);
+  link.stop();
+  ::close(master);
+  ::close(slave);
+}
+
+TEST(AutopilotLinkParts, TheGraphFileRefusesCombinationsThatCannotWork) {
+  auto error = [](const std::vector<std::string>& sets) -> std::string {
+    try {
+      lz::pipeline::parseGraphConfig("{}", "test.yaml", sets);
+    } catch (const lz::InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(error({"mavlink.enabled=true", "mavlink.attitude=autopilot", "mavlink.imu=highres_imu"})
+                .find("test.yaml: mavlink.imu: expected source with mavlink.attitude autopilot"),
+            std::string::npos);
+  EXPECT_NE(error({"mavlink.enabled=true", "mavlink.time_base=timesync", "runtime.deterministic=true"})
+                .find("test.yaml: mavlink.time_base: expected autopilot with runtime.deterministic"),
+            std::string::npos);
+  EXPECT_NE(error({"mavlink.imu=accel"}).find("mavlink.imu: expected one of source | highres_imu | scaled_imu"),
+            std::string::npos);
+  EXPECT_NE(error({"mavlink.max_retries=1000"}).find("mavlink.max_retries"), std::string::npos);
+  EXPECT_EQ(error({"mavlink.enabled=true", "mavlink.attitude=autopilot"}), "");
 }
 
 }  // namespace

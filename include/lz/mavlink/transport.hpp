@@ -18,13 +18,17 @@ class Transport {
   /// Waits up to timeout_ms for bytes; returns how many were read (0 = none came in time).
   /// Throws std::runtime_error when the link is gone for good (a serial device unplugged).
   virtual size_t receive(uint8_t* buf, size_t cap, int timeout_ms) = 0;
+  /// udpin: from now on send to the sender of the last datagram received (called after it carried
+  /// a valid frame from the autopilot, so that garbage from elsewhere cannot steal the link).
+  /// Receive thread only. Other transports: nothing.
+  virtual void confirmPeer() {}
   /// e.g. "udpout 127.0.0.1:14540 (local port 50123)"
   virtual std::string describe() const = 0;
 };
 
 /// Opens an endpoint:
-///  - "udpin:HOST:PORT": listen on HOST:PORT and send to whoever sent the latest datagram
-///    (the autopilot streams to us, as PX4's onboard link does to port 14540);
+///  - "udpin:HOST:PORT": listen on HOST:PORT and send to the latest sender of a valid frame
+///    (confirmPeer; the autopilot streams to us, as PX4's onboard link does to port 14540);
 ///  - "udpout:HOST:PORT": send to HOST:PORT from an ephemeral local port, and read the replies there;
 ///  - "serial:DEVICE:BAUD": a serial port, 8N1, raw, e.g. "serial:/dev/ttyAMA0:921600".
 /// Throws std::invalid_argument for a malformed endpoint and std::runtime_error when the OS

@@ -58,6 +58,8 @@ struct MavlinkConfig {
   double altitude_max_age_ms = 500;            ///< an older altitude hint is not used
   double heartbeat_period_ms = 1000;           ///< our HEARTBEAT
   double timesync_period_ms = 1000;            ///< time_base timesync: TIMESYNC request period
+  double timesync_max_rtt_ms = 10;             ///< TIMESYNC replies slower than this are not used
+  double statustext_period_ms = 1000;          ///< STATUSTEXT for a new reason, same decision: at most this often
   double decision_period_ms = 0;               ///< LZ_SAFE at most this often, changes at once (0 = every decision)
   int abort_command = 193;                     ///< COMMAND_LONG id sent on ABORT (193 = MAV_CMD_DO_PAUSE_CONTINUE; 0 = none)
   double abort_param1 = 0;                     ///< its param1 (DO_PAUSE_CONTINUE: 0 = hold)
@@ -103,8 +105,9 @@ class AutopilotLink {
 
   /// "" when healthy, else why not (e.g. "autopilot heartbeat lost 1.6 s").
   std::string health() const;
-  /// The latest altitude hint (m above ground) if fresher than altitude_max_age_ms, else NaN.
-  double altitudeHintM() const;
+  /// The latest altitude hint (m above ground) if fresher than altitude_max_age_ms, else NaN. Live:
+  /// its age by the wall clock. Deterministic: by its own (mapped) time against the frame's t_sensor_ns.
+  double altitudeHintM(int64_t t_sensor_ns) const;
   /// Frames the parser delivered so far (any thread).
   uint64_t framesReceived() const;
   /// steady_clock of the last autopilot heartbeat (0 = none yet).
@@ -128,6 +131,9 @@ class AutopilotLink {
   int64_t mapTimeNs(int64_t autopilot_ns) const;  // INT64_MIN = not mappable yet
   void pushImu(const ImuSample& s);
   std::string healthAt(int64_t now_ns) const;
+  void sendHoldCommand(int64_t now_ns);   // takes tx_mu_ (publish() calls it holding pub_mu_: that order)
+  void rearmHoldCommand(int64_t now_ns);  // send thread
+  static constexpr int64_t kHoldRearmNs = 1'000'000'000;
   // Deterministic mode: waits for newest_t >= t_ns (and a heartbeat), then moves q's items up to t_ns.
   template <class T, class TimeOf>
   bool takeUpTo(std::deque<T>& q, const int64_t& newest_t, int64_t t_ns, std::vector<T>& out, TimeOf time_of);
@@ -146,6 +152,7 @@ class AutopilotLink {
   uint8_t tx_seq_ = 0;
   mavlink::CommandSender commands_;
   uint64_t tx_frames_ = 0, tx_failed_ = 0;
+  int64_t hold_started_ns_ = 0;  // the hold command's last start
 
   mutable std::mutex mu_;  // everything below
   std::condition_variable cv_;
@@ -158,6 +165,7 @@ class AutopilotLink {
            rx_system_time_ = 0, rx_other_ = 0, rx_foreign_ = 0, imu_unmapped_ = 0, imu_queue_drops_ = 0;
   double altitude_m_ = std::numeric_limits<double>::quiet_NaN();
   int64_t altitude_rx_ns_ = 0;
+  int64_t altitude_t_ns_ = 0;  // its own time, mapped like the IMU's
   int64_t last_sample_rx_ns_ = 0;  // steady_clock of the last IMU or attitude message
   std::atomic<int64_t> last_hb_ns_{0};
   mavlink::SystemTime system_time_;
@@ -165,6 +173,8 @@ class AutopilotLink {
   int last_value_ = 2;  // not a decision
   std::string last_text_;
   int64_t last_value_ns_ = 0;
+  Decision last_text_decision_ = Decision::Unknown;
+  int64_t last_text_ns_ = 0;
   uint64_t tx_decisions_ = 0, tx_statustext_ = 0;
   std::string health_;  // the last one reported to hooks_.health (send thread only)
 };

@@ -68,9 +68,9 @@ class StereoGraph {
   /// An attitude measured elsewhere (mavlink.attitude autopilot), straight into the attitude
   /// buffer instead of the Madgwick node's. One thread at a time, and never mixed with submitImu().
   void submitAttitude(int64_t t_ns, const Eigen::Quaterniond& q_world_imu);
-  /// The band's altitude hint before a height is measured (m above ground; NaN = none). Set before
-  /// the first frame; called from the match node.
-  void setAltitudeHint(std::function<double()> hint_m);
+  /// The band's altitude hint before a height is measured: hint_m(frame sensor time) = m above
+  /// ground, NaN = none. Set before the first frame; called from the match node.
+  void setAltitudeHint(std::function<double(int64_t)> hint_m);
 
   const stereo::RectifiedGeometry& geometry() const { return rectifier_->geometry(); }
 
@@ -96,7 +96,7 @@ class StereoGraph {
   // the grid node, read by the match node.
   std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};  // last footprint height (m)
   std::atomic<int64_t> height_t_ns_{0};  // its frame's sensor time
-  std::function<double()> altitude_hint_;  // setAltitudeHint(); empty = none
+  std::function<double(int64_t)> altitude_hint_;  // setAltitudeHint(); empty = none
   /// A height older than this (or from the future) is not used: the band and the regions start again.
   static constexpr int64_t kHeightMaxAgeNs = 500'000'000;
   /// The last footprint height if measured within kHeightMaxAgeNs of t_sensor_ns, else NaN.
