@@ -19,7 +19,9 @@ class SerialTransport final : public Transport {
   std::string describe() const override;
 
   static constexpr int kReopenMs = 500;
-  static constexpr int kWriteWaitMs = 5;  ///< a full UART buffer: wait this long for room, then drop
+  /// A full UART buffer: wait this long for room, then drop the rest of the frame. Short: send()
+  /// runs on the decision path (under the decision sink's lock).
+  static constexpr int kWriteWaitMs = 2;
 
  private:
   int openDevice() const;  // the configured fd, or throws

@@ -175,9 +175,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         ++rx_altitude_;
         if (cfg_.altitude_hint == "distance_sensor" && m.orientation == kSensorRotationDown &&
             m.current_distance >= m.min_distance && m.current_distance <= m.max_distance && m.current_distance > 0) {
-          altitude_m_ = 0.01 * m.current_distance;
-          altitude_rx_ns_ = now;
-          altitude_t_ns_ = mapTimeNs(static_cast<int64_t>(m.time_boot_ms) * 1'000'000);
+          recordAltitude(0.01 * m.current_distance, mapTimeNs(static_cast<int64_t>(m.time_boot_ms) * 1'000'000), now);
         }
         break;
       }
@@ -186,9 +184,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         mavlink::decode(f, m);
         ++rx_altitude_;
         if (cfg_.altitude_hint == "altitude" && std::isfinite(m.bottom_clearance) && m.bottom_clearance > 0) {
-          altitude_m_ = m.bottom_clearance;
-          altitude_rx_ns_ = now;
-          altitude_t_ns_ = mapTimeNs(static_cast<int64_t>(m.time_usec) * 1000);
+          recordAltitude(m.bottom_clearance, mapTimeNs(static_cast<int64_t>(m.time_usec) * 1000), now);
         }
         break;
       }
@@ -270,7 +266,7 @@ void AutopilotLink::rxLoop() {
       parser_.feed(buf.data(), n, [&](const mavlink::Frame& f) { frames.push_back(f); });
     }
     bool autopilot_spoke = false;
-    for (const auto& f : frames) autopilot_spoke |= f.sysid == cfg_.target_system;
+    for (const auto& f : frames) autopilot_spoke |= f.sysid == cfg_.target_system && f.compid == cfg_.target_component;
     if (autopilot_spoke) transport_->confirmPeer();  // udpin: answer this sender from now on
     for (const auto& f : frames) handle(f);
   }
@@ -297,12 +293,29 @@ std::string AutopilotLink::health() const {
   return healthAt(steadyNowNs());
 }
 
+void AutopilotLink::recordAltitude(double m, int64_t t_ns, int64_t rx_ns) {
+  // Called with mu_ held.
+  altitude_m_ = m;
+  altitude_rx_ns_ = rx_ns;
+  if (det_ && t_ns != std::numeric_limits<int64_t>::min()) {
+    if (altitude_q_.size() >= 4096) altitude_q_.pop_front();
+    altitude_q_.emplace_back(t_ns, m);
+  }
+}
+
 double AutopilotLink::altitudeHintM(int64_t t_sensor_ns) const {
   std::lock_guard<std::mutex> lock(mu_);
-  if (!std::isfinite(altitude_m_)) return std::numeric_limits<double>::quiet_NaN();
-  // Deterministic: by the reading's own time, so that a replay gives the same hints at any speed.
-  const double age_ms = det_ ? std::abs(nsToMs(t_sensor_ns - altitude_t_ns_)) : nsToMs(steadyNowNs() - altitude_rx_ns_);
-  return age_ms > cfg_.altitude_max_age_ms ? std::numeric_limits<double>::quiet_NaN() : altitude_m_;
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  if (det_) {
+    // By the readings' own times: the newest one at or before the frame, if recent enough. (A
+    // reading still on its way when the frame is processed is not waited for.)
+    for (auto it = altitude_q_.rbegin(); it != altitude_q_.rend(); ++it) {
+      if (it->first <= t_sensor_ns) return nsToMs(t_sensor_ns - it->first) > cfg_.altitude_max_age_ms ? none : it->second;
+    }
+    return none;
+  }
+  if (!std::isfinite(altitude_m_) || nsToMs(steadyNowNs() - altitude_rx_ns_) > cfg_.altitude_max_age_ms) return none;
+  return altitude_m_;
 }
 
 void AutopilotLink::txLoop() {
@@ -342,8 +355,8 @@ void AutopilotLink::txLoop() {
     rearmHoldCommand(now);
     if (st_before == mavlink::CommandSender::State::Waiting && st_after == mavlink::CommandSender::State::Failed &&
         hooks_.log) {
-      hooks_.log(fmt::format("mavlink: abort command {} not acknowledged after {} retries", cfg_.abort_command,
-                             cfg_.max_retries));
+      hooks_.log(fmt::format("mavlink: abort command {} not completed ({} retries, or IN_PROGRESS without a final ACK)",
+                             cfg_.abort_command, cfg_.max_retries));
     }
     std::string h;
     {
@@ -400,6 +413,7 @@ void AutopilotLink::publish(const DecisionRecord& r) {
   // listens, and nothing is landing yet.
   if (changed && r.decision == Decision::Abort && cfg_.abort_command > 0 && last_hb_ns_.load() != 0) sendHoldCommand(now);
   last_value_ = value;
+  last_abort_is_link_ = r.decision == Decision::Abort && r.reason == kReason;
 }
 
 void AutopilotLink::sendHoldCommand(int64_t now) {
@@ -419,22 +433,24 @@ void AutopilotLink::sendHoldCommand(int64_t now) {
 }
 
 void AutopilotLink::rearmHoldCommand(int64_t now) {
-  // While ABORT lasts, a hold command that failed or was refused is tried again every
-  // kHoldRearmNs: an autopilot that missed it (or was busy) still hears it.
-  if (cfg_.abort_command <= 0) return;
-  bool aborting;
-  {
-    std::lock_guard<std::mutex> pl(pub_mu_);
-    aborting = last_value_ == 0;
-  }
+  // While ABORT lasts, the hold command is (re)sent every kHoldRearmNs when it is owed: never sent
+  // (ABORT began before the autopilot was heard), not acknowledged, or TEMPORARILY_REJECTED. A
+  // final refusal (DENIED, UNSUPPORTED, FAILED) is not repeated. pub_mu_ is held throughout, so a
+  // LAND published meanwhile cannot be followed by a stale hold.
+  if (cfg_.abort_command <= 0 || last_hb_ns_.load() == 0) return;
+  std::lock_guard<std::mutex> pl(pub_mu_);
+  // Not for the link's own ABORT: while it lasts nobody hears, and it ends when the autopilot is back.
+  if (last_value_ != 0 || last_abort_is_link_) return;
   bool due;
   {
     std::lock_guard<std::mutex> tl(tx_mu_);
+    using St = mavlink::CommandSender::State;
     const auto st = commands_.state();
-    due = (st == mavlink::CommandSender::State::Failed || st == mavlink::CommandSender::State::Refused) &&
-          now - hold_started_ns_ >= kHoldRearmNs;
+    const bool owed = st == St::Idle || st == St::Failed ||
+                      (st == St::Refused && commands_.lastResult() == mavlink::kMavResultTemporarilyRejected);
+    due = owed && (st == St::Idle || now - hold_started_ns_ >= kHoldRearmNs);
   }
-  if (aborting && due && last_hb_ns_.load() != 0) sendHoldCommand(now);
+  if (due) sendHoldCommand(now);
 }
 
 template <class T, class TimeOf>

@@ -96,6 +96,27 @@ TEST(AutopilotLinkParts, ADownwardRangefinderGivesTheAltitudeHintUntilItIsOld) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
   EXPECT_TRUE(std::isnan(link.altitudeHintM(0))) << "older than altitude_max_age_ms";
   link.stop();
+
+  // Deterministic: by the readings' own times against the frame's, whatever the replay speed.
+  AutopilotLink det(cfg, "test.yaml", true);
+  det.start({});
+  auto ap2 = lz::mavlink::openTransport("udpout:127.0.0.1:" + std::to_string(portOf(det)));
+  for (uint32_t t_ms : {1000u, 1500u}) {
+    lz::mavlink::DistanceSensor d;
+    d.time_boot_ms = t_ms;
+    d.min_distance = 10;
+    d.max_distance = 4000;
+    d.current_distance = static_cast<uint16_t>(t_ms / 5);  // 2.00 m, then 3.00 m
+    d.orientation = 25;
+    const auto f = lz::mavlink::frameOf(d, 0, 1, 1);
+    ASSERT_TRUE(ap2->send(f.data(), f.size()));
+  }
+  ASSERT_TRUE(eventually([&] { return det.framesReceived() == 2; }));
+  EXPECT_TRUE(std::isnan(det.altitudeHintM(900'000'000))) << "no reading yet at 0.9 s";
+  EXPECT_NEAR(det.altitudeHintM(1'200'000'000), 2.0, 1e-9) << "the reading at 1.0 s, not the newer one";
+  EXPECT_NEAR(det.altitudeHintM(1'600'000'000), 3.0, 1e-9);
+  EXPECT_TRUE(std::isnan(det.altitudeHintM(2'600'000'000))) << "1.1 s old: older than altitude_max_age_ms";
+  det.stop();
 }
 
 TEST(AutopilotLinkParts, AHostileStreamIsCountedAndTheHeartbeatsInItStillKeepTheLinkHealthy) {
@@ -264,6 +285,66 @@ TEST(AutopilotLinkParts, ASerialDeviceCarriesTheLinkBothWays) {
   link.stop();
   ::close(master);
   ::close(slave);
+}
+
+/// COMMAND_LONGs read from t within timeout_ms.
+std::vector<lz::mavlink::CommandLong> commandsFrom(lz::mavlink::Transport& t, int timeout_ms) {
+  lz::mavlink::Parser p;
+  std::vector<lz::mavlink::CommandLong> got;
+  std::vector<uint8_t> buf(2048);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(timeout_ms);
+  while (std::chrono::steady_clock::now() < end) {
+    const size_t n = t.receive(buf.data(), buf.size(), 10);
+    p.feed(buf.data(), n, [&](const lz::mavlink::Frame& f) {
+      lz::mavlink::CommandLong c;
+      if (lz::mavlink::decode(f, c)) got.push_back(c);
+    });
+  }
+  return got;
+}
+
+TEST(AutopilotLinkParts, TheHoldCommandIsOwedForAnAbortThatOutlastsTheLinkAndAFinalRefusalIsNotRepeated) {
+  // The autopilot listens (udpin); the link sends to it (udpout).
+  auto ap = lz::mavlink::openTransport("udpin:127.0.0.1:0");
+  const std::string d = ap->describe();
+  const int ap_port = std::stoi(d.substr(d.find("local port ") + 11));
+  auto cfg = listenConfig();
+  cfg.endpoint = "udpout:127.0.0.1:" + std::to_string(ap_port);
+  cfg.ack_timeout_ms = 3000;  // waiting for the ACK all through the test: no resend by the handshake
+  cfg.max_retries = 0;
+  AutopilotLink link(cfg, "test.yaml", false);
+  link.start({});
+  ASSERT_TRUE(eventually([&] {
+    uint8_t b[512];
+    return ap->receive(b, sizeof b, 10) > 0;  // the link's first heartbeat: now the peer is known
+  }));
+  ap->confirmPeer();
+  auto record = [](lz::Decision d, const std::string& reason) {
+    lz::pipeline::DecisionRecord r;
+    r.decision = d;
+    r.reason = reason;
+    return r;
+  };
+  link.publish(record(lz::Decision::Abort, AutopilotLink::kReason));  // before the autopilot is heard
+  EXPECT_TRUE(commandsFrom(*ap, 100).empty()) << "nobody to hold yet";
+  const auto hb = lz::mavlink::frameOf(lz::mavlink::Heartbeat{}, 0, 1, 1);
+  ASSERT_TRUE(ap->send(hb.data(), hb.size()));
+  ASSERT_TRUE(eventually([&] { return link.lastHeartbeatNs() != 0; }));
+  EXPECT_TRUE(commandsFrom(*ap, 100).empty()) << "the link's own ABORT is not a reason to hold";
+  // The first real decision is ABORT: still ABORT, so no change, but the hold is owed.
+  link.publish(record(lz::Decision::Abort, "stereo: slope 14.0 deg > 10.0 in cell (2,2)"));
+  auto cmds = commandsFrom(*ap, 200);
+  ASSERT_EQ(cmds.size(), 1u) << link.summary();
+  EXPECT_EQ(cmds[0].command, lz::mavlink::kMavCmdDoPauseContinue);
+  // A final refusal (MAV_RESULT_DENIED) is not repeated while ABORT lasts.
+  lz::mavlink::CommandAck denied;
+  denied.command = lz::mavlink::kMavCmdDoPauseContinue;
+  denied.result = 2;
+  const auto ack = lz::mavlink::frameOf(denied, 1, 1, 1);
+  ASSERT_TRUE(ap->send(ack.data(), ack.size()));
+  EXPECT_TRUE(commandsFrom(*ap, 1300).empty()) << link.summary();
+  EXPECT_NE(link.summary().find("refused 1"), std::string::npos) << link.summary();
+  link.stop();
 }
 
 TEST(AutopilotLinkParts, TheGraphFileRefusesCombinationsThatCannotWork) {

@@ -21,6 +21,7 @@ constexpr uint8_t kMavStateActive = 4;             ///< MAV_STATE_ACTIVE
 constexpr uint8_t kMavStateCritical = 5;           ///< MAV_STATE_CRITICAL
 constexpr uint16_t kMavCmdDoPauseContinue = 193;   ///< MAV_CMD_DO_PAUSE_CONTINUE (param1 0 = hold)
 constexpr uint8_t kMavResultAccepted = 0;          ///< MAV_RESULT_ACCEPTED
+constexpr uint8_t kMavResultTemporarilyRejected = 1;  ///< MAV_RESULT_TEMPORARILY_REJECTED
 constexpr uint8_t kMavResultInProgress = 5;        ///< MAV_RESULT_IN_PROGRESS
 constexpr uint8_t kSeverityWarning = 4, kSeverityNotice = 5, kSeverityInfo = 6;  ///< MAV_SEVERITY
 

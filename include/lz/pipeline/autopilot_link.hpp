@@ -133,6 +133,7 @@ class AutopilotLink {
   std::string healthAt(int64_t now_ns) const;
   void sendHoldCommand(int64_t now_ns);   // takes tx_mu_ (publish() calls it holding pub_mu_: that order)
   void rearmHoldCommand(int64_t now_ns);  // send thread
+  void recordAltitude(double m, int64_t t_ns, int64_t rx_ns);
   static constexpr int64_t kHoldRearmNs = 1'000'000'000;
   // Deterministic mode: waits for newest_t >= t_ns (and a heartbeat), then moves q's items up to t_ns.
   template <class T, class TimeOf>
@@ -165,7 +166,7 @@ class AutopilotLink {
            rx_system_time_ = 0, rx_other_ = 0, rx_foreign_ = 0, imu_unmapped_ = 0, imu_queue_drops_ = 0;
   double altitude_m_ = std::numeric_limits<double>::quiet_NaN();
   int64_t altitude_rx_ns_ = 0;
-  int64_t altitude_t_ns_ = 0;  // its own time, mapped like the IMU's
+  std::deque<std::pair<int64_t, double>> altitude_q_;  // deterministic: (own time mapped like the IMU's, m)
   int64_t last_sample_rx_ns_ = 0;  // steady_clock of the last IMU or attitude message
   std::atomic<int64_t> last_hb_ns_{0};
   mavlink::SystemTime system_time_;
@@ -174,6 +175,7 @@ class AutopilotLink {
   std::string last_text_;
   int64_t last_value_ns_ = 0;
   Decision last_text_decision_ = Decision::Unknown;
+  bool last_abort_is_link_ = false;  // the last decision was ABORT "autopilot" (the link's own)
   int64_t last_text_ns_ = 0;
   uint64_t tx_decisions_ = 0, tx_statustext_ = 0;
   std::string health_;  // the last one reported to hooks_.health (send thread only)
