@@ -7,6 +7,13 @@
 namespace lz::mavlink {
 namespace {
 
+bool hostLittleEndian() {
+  const uint16_t one = 1;
+  uint8_t b;
+  std::memcpy(&b, &one, 1);
+  return b == 1;
+}
+
 // Little-endian field writer and reader, in wire order. The reader never reads past the payload:
 // the Parser zero-extends it to max_len, and a shorter one (a caller's own Frame) reads as zeros.
 class Writer {
@@ -18,7 +25,7 @@ class Writer {
     uint8_t raw[sizeof(T)];
     std::memcpy(raw, &v, sizeof(T));
     // memcpy gives host order; MAVLink is little-endian.
-    if (!hostLittle()) std::reverse(raw, raw + sizeof(T));
+    if (!hostLittleEndian()) std::reverse(raw, raw + sizeof(T));
     b_.insert(b_.end(), raw, raw + sizeof(T));
     return *this;
   }
@@ -29,12 +36,6 @@ class Writer {
   std::vector<uint8_t> take() { return std::move(b_); }
 
  private:
-  static bool hostLittle() {
-    const uint16_t one = 1;
-    uint8_t b;
-    std::memcpy(&b, &one, 1);
-    return b == 1;
-  }
   std::vector<uint8_t> b_;
 };
 
@@ -45,10 +46,7 @@ class Reader {
   T get() {
     uint8_t raw[sizeof(T)] = {};
     for (size_t i = 0; i < sizeof(T); ++i) raw[i] = pos_ + i < p_.size() ? p_[pos_ + i] : 0;
-    const uint16_t one = 1;
-    uint8_t lsb;
-    std::memcpy(&lsb, &one, 1);
-    if (lsb != 1) std::reverse(raw, raw + sizeof(T));
+    if (!hostLittleEndian()) std::reverse(raw, raw + sizeof(T));
     pos_ += sizeof(T);
     T v;
     std::memcpy(&v, raw, sizeof(T));

@@ -27,7 +27,15 @@ int valueOf(Decision d) {
 }  // namespace
 
 AutopilotLink::AutopilotLink(const MavlinkConfig& cfg, const std::string& file, bool deterministic)
-    : cfg_(cfg), det_(deterministic), t0_ns_(steadyNowNs()),
+    : cfg_(cfg), det_(deterministic), timesync_(cfg.time_base == "timesync"),
+      autopilot_attitude_(cfg.attitude == "autopilot"),
+      imu_msgid_(cfg.imu == "highres_imu" ? mavlink::HighresImu::kId
+                 : cfg.imu == "scaled_imu" ? mavlink::ScaledImu::kId
+                                           : kNoMessage),
+      altitude_msgid_(cfg.altitude_hint == "distance_sensor" ? mavlink::DistanceSensor::kId
+                      : cfg.altitude_hint == "altitude"      ? mavlink::Altitude::kId
+                                                             : kNoMessage),
+      t0_ns_(steadyNowNs()),
       commands_(mavlink::CommandSenderConfig{static_cast<int64_t>(cfg.ack_timeout_ms * 1e6), cfg.max_retries}),
       sync_(mavlink::TimeSyncConfig{static_cast<int64_t>(cfg.timesync_max_rtt_ms * 1e6)}) {
   R_imu_ap_ = (Eigen::AngleAxisd(cfg.imu_yaw_deg * kDegToRad, Eigen::Vector3d::UnitZ()) *
@@ -72,7 +80,7 @@ void AutopilotLink::sendMessage(const M& m) {
 }
 
 int64_t AutopilotLink::mapTimeNs(int64_t autopilot_ns) const {
-  if (cfg_.time_base != "timesync") return autopilot_ns;
+  if (!timesync_) return autopilot_ns;
   return sync_.valid() ? sync_.toLocalNs(autopilot_ns) : std::numeric_limits<int64_t>::min();
 }
 
@@ -112,7 +120,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         if (f.msgid == mavlink::HighresImu::kId) {
           mavlink::HighresImu m;
           mavlink::decode(f, m);
-          if (cfg_.imu != "highres_imu") {
+          if (imu_msgid_ != mavlink::HighresImu::kId) {
             ++rx_other_;
             break;
           }
@@ -122,7 +130,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         } else {
           mavlink::ScaledImu m;
           mavlink::decode(f, m);
-          if (cfg_.imu != "scaled_imu") {
+          if (imu_msgid_ != mavlink::ScaledImu::kId) {
             ++rx_other_;
             break;
           }
@@ -152,7 +160,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         mavlink::AttitudeQuaternion m;
         mavlink::decode(f, m);
         ++rx_attitude_;
-        if (cfg_.attitude != "autopilot") break;
+        if (!autopilot_attitude_) break;
         last_sample_rx_ns_ = now;
         const int64_t t = mapTimeNs(static_cast<int64_t>(m.time_boot_ms) * 1'000'000);
         if (t == std::numeric_limits<int64_t>::min()) {
@@ -173,7 +181,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         mavlink::DistanceSensor m;
         mavlink::decode(f, m);
         ++rx_altitude_;
-        if (cfg_.altitude_hint == "distance_sensor" && m.orientation == kSensorRotationDown &&
+        if (altitude_msgid_ == mavlink::DistanceSensor::kId && m.orientation == kSensorRotationDown &&
             m.current_distance >= m.min_distance && m.current_distance <= m.max_distance && m.current_distance > 0) {
           recordAltitude(0.01 * m.current_distance, mapTimeNs(static_cast<int64_t>(m.time_boot_ms) * 1'000'000), now);
         }
@@ -183,7 +191,7 @@ void AutopilotLink::handle(const mavlink::Frame& f) {
         mavlink::Altitude m;
         mavlink::decode(f, m);
         ++rx_altitude_;
-        if (cfg_.altitude_hint == "altitude" && std::isfinite(m.bottom_clearance) && m.bottom_clearance > 0) {
+        if (altitude_msgid_ == mavlink::Altitude::kId && std::isfinite(m.bottom_clearance) && m.bottom_clearance > 0) {
           recordAltitude(m.bottom_clearance, mapTimeNs(static_cast<int64_t>(m.time_usec) * 1000), now);
         }
         break;
@@ -278,7 +286,7 @@ std::string AutopilotLink::healthAt(int64_t now) const {
   if (hb == 0) return "no autopilot heartbeat yet";
   const double hb_age_ms = nsToMs(now - hb);
   if (hb_age_ms > cfg_.heartbeat_timeout_ms) return fmt::format("autopilot heartbeat lost ({:.0f} ms)", hb_age_ms);
-  if (cfg_.time_base == "timesync" && !sync_.valid()) return "no time sync with the autopilot yet";
+  if (timesync_ && !sync_.valid()) return "no time sync with the autopilot yet";
   // Deterministic mode judges the IMU by its data (takeImuUpTo), not by the wall clock.
   if (imuFromAutopilot() && !det_) {
     if (last_sample_rx_ns_ == 0) return "no autopilot IMU yet";
@@ -323,20 +331,20 @@ void AutopilotLink::txLoop() {
   bool first_health = true;
   while (!stop_.load()) {
     const int64_t now = steadyNowNs();
+    std::string h;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      h = healthAt(now);
+    }
     if (now >= next_hb) {
       mavlink::Heartbeat hb;
       hb.type = mavlink::kMavTypeOnboardController;
       hb.autopilot = mavlink::kMavAutopilotInvalid;
-      std::string h;
-      {
-        std::lock_guard<std::mutex> lock(mu_);
-        h = healthAt(now);
-      }
       hb.system_status = h.empty() ? mavlink::kMavStateActive : mavlink::kMavStateCritical;
       sendMessage(hb);
       next_hb = now + static_cast<int64_t>(cfg_.heartbeat_period_ms * 1e6);
     }
-    if (cfg_.time_base == "timesync" && now >= next_sync) {
+    if (timesync_ && now >= next_sync) {
       mavlink::Timesync req = mavlink::TimeSync::request(now);
       req.target_system = static_cast<uint8_t>(cfg_.target_system);
       req.target_component = static_cast<uint8_t>(cfg_.target_component);
@@ -357,11 +365,6 @@ void AutopilotLink::txLoop() {
         hooks_.log) {
       hooks_.log(fmt::format("mavlink: abort command {} not completed ({} retries, or IN_PROGRESS without a final ACK)",
                              cfg_.abort_command, cfg_.max_retries));
-    }
-    std::string h;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      h = healthAt(now);
     }
     if (first_health || h != health_) {
       // Only the kind of problem counts as a change (the age in it grows every tick).

@@ -92,9 +92,9 @@ class AutopilotLink {
   void publish(const DecisionRecord& r);
 
   /// True when the source's own IMU samples are not used (they come from the autopilot).
-  bool imuFromAutopilot() const { return cfg_.imu != "source" || cfg_.attitude == "autopilot"; }
+  bool imuFromAutopilot() const { return imu_msgid_ != kNoMessage || autopilot_attitude_; }
   /// time_base timesync: frames are looked up at their steady_clock capture time.
-  bool steadyTimeBase() const { return cfg_.time_base == "timesync"; }
+  bool steadyTimeBase() const { return timesync_; }
 
   /// Deterministic mode: waits (at most sync_wait_ms) until a heartbeat has come and an autopilot
   /// IMU sample at or after t_ns is in, then moves the samples up to t_ns into out, in order.
@@ -141,6 +141,12 @@ class AutopilotLink {
 
   const MavlinkConfig cfg_;
   const bool det_;
+  // The config's choices, resolved once (the receive thread checks them for every frame).
+  static constexpr uint32_t kNoMessage = 0xFFFFFFFF;
+  const bool timesync_;             // time_base timesync
+  const bool autopilot_attitude_;   // attitude autopilot
+  const uint32_t imu_msgid_;        // HIGHRES_IMU or SCALED_IMU feeds Madgwick; kNoMessage = the source's IMU
+  const uint32_t altitude_msgid_;   // DISTANCE_SENSOR or ALTITUDE gives the hint; kNoMessage = none
   Eigen::Matrix3d R_imu_ap_ = Eigen::Matrix3d::Identity();
   std::unique_ptr<mavlink::Transport> transport_;
   Hooks hooks_;
