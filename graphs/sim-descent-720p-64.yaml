@@ -18,5 +18,8 @@ mono:
   outside_step_px: 40  # the footprint region's grid every 20 px, the rest of the image every 40 px
 runtime:
   threads: 2
-  max_in_flight: 1   # on 2 cores 1 beats 2: 30 vs 25 fps, 39 vs 86 ms p50 (OpenCV parallelises inside stages)
+  # Two frames in the graph: the next frame's rectify and homography fill the cores while this one's
+  # match finishes. 2 cores, 60 fps input (2x overload): 58.6 vs 55.4 decisions/s; at 30 fps the
+  # frames hardly overlap and the latency is the same (p50 19.1 vs 19.5 ms).
+  max_in_flight: 2
   decision_deadline_ms: 150

@@ -1,6 +1,7 @@
 #include "lz/stereo/block_matcher.hpp"
 
 #include <algorithm>
+#include <opencv2/core/utility.hpp>
 #include <string>
 
 #include "lz/core/error.hpp"
@@ -30,8 +31,53 @@ Disparity BlockMatcher::computeBand(const cv::Mat& left, const cv::Mat& right, i
   return run(left, right, min_disp, num_disp);
 }
 
+int BlockMatcher::stripesFor(int rows) { return std::clamp(rows / kMinStripeRows, 1, kMaxStripes); }
+
 Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
-  return detail::runOpenCv(*bm_, left, right, min_disp, num_disp, cfg_, raw_);
+  detail::checkPair(left, right, cfg_);
+  const int rows = left.rows;
+  const int n = stripesFor(rows);
+  if (n <= 1) return detail::runOpenCv(*bm_, left, right, min_disp, num_disp, cfg_, raw_);
+
+  // Row r of the output depends on rows r +- block_size / 2 of the pre-filtered images, and the
+  // x-Sobel pre-filter on one row more: with this overlap, a stripe's own rows are exactly the
+  // whole-image result (BM's top and bottom border rows fall in the overlap).
+  const int overlap = cfg_.block_size / 2 + 1;
+  while (static_cast<int>(stripe_bm_.size()) < n) {
+    auto bm = cv::StereoBM::create(cfg_.num_disparities, cfg_.block_size);
+    bm->setTextureThreshold(cfg_.texture_threshold);
+    bm->setUniquenessRatio(cfg_.uniqueness_ratio);
+    bm->setSpeckleWindowSize(0);  // speckles are connected regions: filtered on the joined image
+    bm->setSpeckleRange(cfg_.speckle_range);
+    bm->setPreFilterCap(cfg_.pre_filter_cap);
+    bm->setDisp12MaxDiff(cfg_.disp12_max_diff);
+    stripe_bm_.push_back(std::move(bm));
+    stripe_raw_.emplace_back();
+  }
+  raw_.create(left.size(), CV_16S);
+  auto rowsOf = [&](int i) { return cv::Range(rows * i / n, rows * (i + 1) / n); };
+  cv::parallel_for_(
+      cv::Range(0, n),
+      [&](const cv::Range& range) {
+        for (int i = range.start; i < range.end; ++i) {
+          const cv::Range own = rowsOf(i);
+          // OpenCV 4.6's x-Sobel pre-filter works on row pairs: a stripe starting on an odd row
+          // gives a different last row at the image's bottom edge. Start every stripe on an even row.
+          const cv::Range ext(std::max(0, own.start - overlap) & ~1, std::min(rows, own.end + overlap));
+          cv::StereoBM& bm = *stripe_bm_[static_cast<size_t>(i)];
+          bm.setMinDisparity(min_disp);
+          bm.setNumDisparities(num_disp);
+          cv::Mat& out = stripe_raw_[static_cast<size_t>(i)];
+          bm.compute(left.rowRange(ext), right.rowRange(ext), out);
+          out.rowRange(own.start - ext.start, own.end - ext.start).copyTo(raw_.rowRange(own));
+        }
+      },
+      n);
+  // StereoBM's own step, on the whole image: the same marker, window and range (16x fixed point).
+  if (cfg_.speckle_window > 0) {
+    cv::filterSpeckles(raw_, (min_disp - 1) * 16, cfg_.speckle_window, cfg_.speckle_range, speckle_buf_);
+  }
+  return detail::toDisparity(raw_, min_disp, cfg_);
 }
 
 }  // namespace lz::stereo

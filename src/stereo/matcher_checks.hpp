@@ -36,18 +36,23 @@ inline int leftBand(const MatcherConfig& cfg, int cols) {
 /// smaller valid value. The left strip where the configured full range does not fit in the right
 /// image is always invalid, so a narrower band never adds pixels the full range cannot see.
 /// raw is the caller's reusable CV_16S scratch.
+/// OpenCV's CV_16S fixed-point output (raw) as a Disparity.
+inline Disparity toDisparity(const cv::Mat& raw, int min_disp, const MatcherConfig& cfg) {
+  Disparity out;
+  raw.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
+  cv::compare(raw, cv::Scalar((min_disp - 1) * 16), out.valid, cv::CMP_GT);
+  const int band = leftBand(cfg, raw.cols);
+  if (band > 0) out.valid.colRange(0, band).setTo(0);
+  return out;
+}
+
 inline Disparity runOpenCv(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& right, int min_disp,
                            int num_disp, const MatcherConfig& cfg, cv::Mat& raw) {
   checkPair(left, right, cfg);
   m.setMinDisparity(min_disp);
   m.setNumDisparities(num_disp);
   m.compute(left, right, raw);
-  Disparity out;
-  raw.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
-  cv::compare(raw, cv::Scalar((min_disp - 1) * 16), out.valid, cv::CMP_GT);
-  const int band = leftBand(cfg, left.cols);
-  if (band > 0) out.valid.colRange(0, band).setTo(0);
-  return out;
+  return toDisparity(raw, min_disp, cfg);
 }
 
 }  // namespace lz::stereo::detail

@@ -201,6 +201,58 @@ TEST(BlockMatcher, AloeBad4AndDensity) {
   EXPECT_GT(density, 0.60);
 }
 
+// The striped matcher (several StereoBM calls on overlapping row ranges, speckles filtered on the
+// joined image) must give exactly one whole-image StereoBM call's disparity: on real pictures, for
+// crops of several heights (1 to kMaxStripes stripes, uneven splits), a band, and the left-right check.
+TEST(BlockMatcher, StripesGiveExactlyTheWholeImageStereoBmResult) {
+  const std::string dir = LZ_OPENCV_DATA_DIR;
+  const cv::Mat left = cv::imread(dir + "/aloeL.jpg", cv::IMREAD_GRAYSCALE);
+  const cv::Mat right = cv::imread(dir + "/aloeR.jpg", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(left.empty() || right.empty()) << "Aloe data missing in " << dir << " (opencv-doc)";
+  struct Case {
+    int rows, min_disp, num_disp, disp12;
+  };
+  int striped_cases = 0;
+  for (const Case c : {Case{95, 0, 224, -1}, Case{97, 0, 224, -1}, Case{301, 0, 224, -1}, Case{left.rows, 0, 224, -1},
+                       Case{left.rows, 0, 224, 1}, Case{517, 64, 96, -1}}) {
+    MatcherConfig cfg;
+    cfg.num_disparities = 224;
+    cfg.disp12_max_diff = c.disp12;
+    const cv::Mat l = left.rowRange(0, c.rows), r = right.rowRange(0, c.rows);
+    BlockMatcher bm(cfg);
+    const Disparity got = c.min_disp == 0 && c.num_disp == 224 ? bm.compute(l, r) : bm.computeBand(l, r, c.min_disp, c.num_disp);
+
+    auto ref = cv::StereoBM::create(c.num_disp, cfg.block_size);
+    ref->setMinDisparity(c.min_disp);
+    ref->setTextureThreshold(cfg.texture_threshold);
+    ref->setUniquenessRatio(cfg.uniqueness_ratio);
+    ref->setSpeckleWindowSize(cfg.speckle_window);
+    ref->setSpeckleRange(cfg.speckle_range);
+    ref->setPreFilterCap(cfg.pre_filter_cap);
+    ref->setDisp12MaxDiff(cfg.disp12_max_diff);
+    cv::Mat raw;
+    ref->compute(l, r, raw);
+    cv::Mat want_valid;
+    cv::compare(raw, cv::Scalar((c.min_disp - 1) * 16), want_valid, cv::CMP_GT);
+    want_valid.colRange(0, cfg.min_disparity + cfg.num_disparities - 1).setTo(0);
+    cv::Mat want_disp;
+    raw.convertTo(want_disp, CV_32F, 1.0 / 16.0);
+
+    const int stripes = BlockMatcher::stripesFor(c.rows);
+    striped_cases += stripes > 1;
+    SCOPED_TRACE(::testing::Message() << c.rows << " rows, " << stripes << " stripes, band [" << c.min_disp << ", "
+                                      << c.min_disp + c.num_disp << "), disp12 " << c.disp12);
+    ASSERT_EQ(got.valid.size(), want_valid.size());
+    EXPECT_EQ(cv::countNonZero(got.valid != want_valid), 0);
+    cv::Mat diff;
+    cv::absdiff(got.disp_px, want_disp, diff);
+    diff.setTo(0, want_valid == 0);
+    EXPECT_EQ(cv::norm(diff, cv::NORM_INF), 0.0);
+    EXPECT_GT(cv::countNonZero(want_valid), c.rows * 100) << "the comparison must cover real matches";
+  }
+  EXPECT_GE(striped_cases, 4) << "most cases must exercise the striped path";
+}
+
 TEST(BlockMatcher, Timing1280x720) {
   const cv::Mat left = texture({1280, 720}, 99, 1.5);
   const cv::Mat right = shiftLeft(left, 30);
