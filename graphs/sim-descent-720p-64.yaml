@@ -18,8 +18,9 @@ mono:
   outside_step_px: 40  # the footprint region's grid every 20 px, the rest of the image every 40 px
 runtime:
   threads: 2
-  # Two frames in the graph: the next frame's rectify and homography fill the cores while this one's
-  # match finishes. 2 cores, 60 fps input (2x overload): 58.6 vs 55.4 decisions/s; at 30 fps the
-  # frames hardly overlap and the latency is the same (p50 19.1 vs 19.5 ms).
-  max_in_flight: 2
+  # Up to three frames in the graph: the next frames' rectify and homography fill the cores while
+  # this one's match finishes. 2 cores, 60 fps input (2x overload), three runs each: 57.2, 57.4 and
+  # 57.4 decisions/s with 3; 58.6, 46.5 and 47.2 with 2; 55.4 with 1. At 30 fps the frames hardly
+  # overlap: p50 19.1 ms with 3, 19.1 with 2, 19.5 with 1.
+  max_in_flight: 3
   decision_deadline_ms: 150

@@ -6,6 +6,12 @@
 //                   same with parallel_lr off, timed in the same iterations, / this)
 //   BM_Match        each matcher (bm, bm_wls_lrc, sgbm, sgbm_wls_lrc), 64 disparities, the graph's
 //                   other defaults; x_bm = this / plain BM, timed in the same iterations
+//   BM_MatchBeside  BlockMatcher (striped) with one homography started beside it on another thread, as
+//                   the graph's two branches start together after rectify: the whole image, a region
+//                   crop (the middle 40% x 55%) and the 1/2-resolution coarse pass. Time = the match;
+//                   x_plain = this / one plain cv::StereoBM call with the same settings (OpenCV's own
+//                   striping) in the same iterations; x_plain_both = the same for the time until both
+//                   the match and the homography are done (the frame's branch time)
 //   BM_Madgwick     the imu node for one frame interval (10 samples at 200 Hz / 20 fps): MadgwickFilter
 //                   update + AttitudeBuffer push per sample (resolution-independent)
 //   BM_CloudGravity the cloud node: attitude lookup, R_level_rect = levelFromRect, CloudBuilder::build
@@ -17,6 +23,12 @@
 // Counters: Mpx = image megapixels per second; points = cloud points; valid = valid disparity share.
 // Run: build/perf/lz_stages_bench --benchmark_min_time=0.2 [--benchmark_filter=BM_Match]
 #include <benchmark/benchmark.h>
+
+#include <condition_variable>
+#include <mutex>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
 
 #include <chrono>
 #include <map>
@@ -30,7 +42,9 @@
 #include "lz/mono/homography_cue.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/cloud_builder.hpp"
+#include "lz/stereo/block_matcher.hpp"
 #include "lz/stereo/matcher.hpp"
+#include "lz/stereo/region_match.hpp"
 #include "lz/stereo/rectifier.hpp"
 #include "lz/terrain/footprint.hpp"
 #include "lz/terrain/footprint_region.hpp"
@@ -179,6 +193,103 @@ void BM_Match(benchmark::State& st) {
   st.SetLabel(type + ", " + std::to_string(kDisparities) + " disparities");
 }
 
+void BM_MatchBeside(benchmark::State& st) {
+  Scene& s = sceneOf(st);
+  const int input = static_cast<int>(st.range(2));  // 0 whole image, 1 region crop, 2 coarse pass
+  lz::stereo::MatcherConfig cfg = matcherConfig("bm");
+  cv::Mat l = s.l0, r = s.r0;
+  if (input == 1) {
+    const cv::Rect crop(static_cast<int>(0.3 * s.w), static_cast<int>(0.225 * s.h), static_cast<int>(0.4 * s.w),
+                        static_cast<int>(0.55 * s.h));
+    l = s.l0(crop);
+    r = s.r0(crop);
+  } else if (input == 2) {
+    cv::resize(s.l0, l, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    cv::resize(s.r0, r, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+    cfg = lz::stereo::coarseMatcherConfig(cfg, 2);
+  }
+  lz::stereo::BlockMatcher striped(cfg);
+  auto plain = cv::StereoBM::create(cfg.num_disparities, cfg.block_size);
+  plain->setMinDisparity(cfg.min_disparity);
+  plain->setTextureThreshold(cfg.texture_threshold);
+  plain->setUniquenessRatio(cfg.uniqueness_ratio);
+  plain->setSpeckleWindowSize(cfg.speckle_window);
+  plain->setSpeckleRange(cfg.speckle_range);
+  plain->setPreFilterCap(cfg.pre_filter_cap);
+  plain->setDisp12MaxDiff(cfg.disp12_max_diff);
+  cv::Mat raw;
+  lz::stereo::Disparity d = striped.compute(l, r);  // warm-up: buffers
+  plain->compute(l, r, raw);
+  // The homography branch, as the graph runs it: one frame's homography on another thread, started
+  // with each match (both branches start when rectify is done).
+  std::mutex mu;
+  std::condition_variable cv_go, cv_done;
+  int go = 0, done = 0;
+  bool stop = false;
+  std::thread load([&] {
+    lz::mono::HomographyCue cue;
+    int64_t t_ns = s.f0.t_ns;
+    bool second = false;
+    for (int n = 1;; ++n) {
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv_go.wait(lock, [&] { return stop || go >= n; });
+        if (stop) return;
+      }
+      t_ns += 50'000'000;
+      benchmark::DoNotOptimize(cue.process(second ? s.l1 : s.l0, t_ns, &s.region).e_px);
+      second = !second;
+      std::lock_guard<std::mutex> lock(mu);
+      done = n;
+      cv_done.notify_all();
+    }
+  });
+  int frames = 0;
+  // One frame: start the homography, match, wait for the homography. Returns {match s, both s}.
+  auto frame = [&](auto&& match) {
+    const auto t0 = Clock::now();
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      go = ++frames;
+    }
+    cv_go.notify_all();
+    match();
+    const double t_match = secondsSince(t0);
+    std::unique_lock<std::mutex> lock(mu);
+    cv_done.wait(lock, [&] { return done >= frames; });
+    return std::pair{t_match, secondsSince(t0)};
+  };
+  double t_striped = 0, t_plain = 0, t_striped_both = 0, t_plain_both = 0;
+  for (auto _ : st) {
+    const auto a = frame([&] {
+      d = striped.compute(l, r);
+      benchmark::DoNotOptimize(d.disp_px.data);
+    });
+    t_striped += a.first;
+    t_striped_both += a.second;
+    st.PauseTiming();
+    const auto b = frame([&] {
+      plain->compute(l, r, raw);
+      benchmark::DoNotOptimize(raw.data);
+    });
+    t_plain += b.first;
+    t_plain_both += b.second;
+    st.ResumeTiming();
+  }
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    stop = true;
+  }
+  cv_go.notify_all();
+  load.join();
+  st.counters["x_plain_both"] = t_plain_both > 0 ? t_striped_both / t_plain_both : 0.0;
+  st.counters["valid"] = validShare(d);
+  st.counters["stripes"] = lz::stereo::BlockMatcher::stripesFor(l.rows);
+  st.counters["x_plain"] = t_plain > 0 ? t_striped / t_plain : 0.0;
+  st.SetLabel(std::string(input == 0 ? "whole image" : input == 1 ? "region crop" : "coarse pass") + " " +
+              std::to_string(l.cols) + "x" + std::to_string(l.rows) + ", beside the homography");
+}
+
 void BM_Madgwick(benchmark::State& st) {
   Scene& s = sceneAt(1280, 720);  // the IMU stream does not depend on the image size
   lz::imu::MadgwickFilter warm;
@@ -288,8 +399,16 @@ void matcherArgs(benchmark::internal::Benchmark* b) {
   }
 }
 
+void besideArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"w", "h", "input"});
+  for (const auto& r : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{2208, 1242}}) {
+    for (int i = 0; i < 3; ++i) b->Args({r.first, r.second, i});
+  }
+}
+
 BENCHMARK(BM_Rectify)->Apply(resolutions)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Match)->Apply(matcherArgs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchBeside)->Apply(besideArgs)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Madgwick)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CloudGravity)->Apply(resolutions)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GridPlaneFit)->Apply(resolutions)->Unit(benchmark::kMillisecond);
