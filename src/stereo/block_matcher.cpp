@@ -10,16 +10,26 @@
 namespace lz::stereo {
 
 
+namespace {
+
+/// A StereoBM with the configured settings and this speckle window (0 = off).
+cv::Ptr<cv::StereoBM> makeStereoBm(const MatcherConfig& cfg, int speckle_window) {
+  auto bm = cv::StereoBM::create(cfg.num_disparities, cfg.block_size);
+  bm->setMinDisparity(cfg.min_disparity);
+  bm->setTextureThreshold(cfg.texture_threshold);
+  bm->setUniquenessRatio(cfg.uniqueness_ratio);
+  bm->setSpeckleWindowSize(speckle_window);
+  bm->setSpeckleRange(cfg.speckle_range);
+  bm->setPreFilterCap(cfg.pre_filter_cap);
+  bm->setDisp12MaxDiff(cfg.disp12_max_diff);
+  return bm;
+}
+
+}  // namespace
+
 BlockMatcher::BlockMatcher(const MatcherConfig& cfg) : cfg_(cfg) {
   validateMatcherConfig(cfg_);
-  bm_ = cv::StereoBM::create(cfg_.num_disparities, cfg_.block_size);
-  bm_->setMinDisparity(cfg_.min_disparity);
-  bm_->setTextureThreshold(cfg_.texture_threshold);
-  bm_->setUniquenessRatio(cfg_.uniqueness_ratio);
-  bm_->setSpeckleWindowSize(cfg_.speckle_window);
-  bm_->setSpeckleRange(cfg_.speckle_range);
-  bm_->setPreFilterCap(cfg_.pre_filter_cap);
-  bm_->setDisp12MaxDiff(cfg_.disp12_max_diff);
+  bm_ = makeStereoBm(cfg_, cfg_.speckle_window);
 }
 
 Disparity BlockMatcher::compute(const cv::Mat& left, const cv::Mat& right) {
@@ -43,24 +53,18 @@ int BlockMatcher::stripesFor(int rows) {
 }
 
 Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
-  detail::checkPair(left, right, cfg_);
   const int rows = left.rows;
   const int n = stripesFor(rows);
   if (n <= 1) return detail::runOpenCv(*bm_, left, right, min_disp, num_disp, cfg_, raw_);
+  detail::checkPair(left, right, cfg_);
 
   // Row r of the output depends on rows r +- block_size / 2 of the pre-filtered images, and the
   // x-Sobel pre-filter on one row more: with this overlap, a stripe's own rows are exactly the
   // whole-image result (BM's top and bottom border rows fall in the overlap).
   const int overlap = cfg_.block_size / 2 + 1;
   while (static_cast<int>(stripe_bm_.size()) < n) {
-    auto bm = cv::StereoBM::create(cfg_.num_disparities, cfg_.block_size);
-    bm->setTextureThreshold(cfg_.texture_threshold);
-    bm->setUniquenessRatio(cfg_.uniqueness_ratio);
-    bm->setSpeckleWindowSize(0);  // speckles are connected regions: filtered on the joined image
-    bm->setSpeckleRange(cfg_.speckle_range);
-    bm->setPreFilterCap(cfg_.pre_filter_cap);
-    bm->setDisp12MaxDiff(cfg_.disp12_max_diff);
-    stripe_bm_.push_back(std::move(bm));
+    // Speckles are connected regions: filtered on the joined image, not per stripe.
+    stripe_bm_.push_back(makeStereoBm(cfg_, 0));
     stripe_raw_.emplace_back();
   }
   raw_.create(left.size(), CV_16S);

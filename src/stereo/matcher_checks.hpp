@@ -31,12 +31,7 @@ inline int leftBand(const MatcherConfig& cfg, int cols) {
   return std::min(cols, cfg.min_disparity + cfg.num_disparities - 1);
 }
 
-/// Runs an OpenCV matcher (StereoBM or StereoSGBM) on [min_disp, min_disp + num_disp) and converts
-/// its fixed-point output. Both mark rejected pixels with (min_disp - 1) * 16 and never output a
-/// smaller valid value. The left strip where the configured full range does not fit in the right
-/// image is always invalid, so a narrower band never adds pixels the full range cannot see.
-/// raw is the caller's reusable CV_16S scratch.
-/// OpenCV's CV_16S fixed-point output (raw) as a Disparity.
+/// OpenCV's CV_16S fixed-point output (raw) as a Disparity; see runOpenCv for the marking.
 inline Disparity toDisparity(const cv::Mat& raw, int min_disp, const MatcherConfig& cfg) {
   Disparity out;
   raw.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
@@ -46,6 +41,11 @@ inline Disparity toDisparity(const cv::Mat& raw, int min_disp, const MatcherConf
   return out;
 }
 
+/// Runs an OpenCV matcher (StereoBM or StereoSGBM) on [min_disp, min_disp + num_disp) and converts
+/// its fixed-point output. Both mark rejected pixels with (min_disp - 1) * 16 and never output a
+/// smaller valid value. The left strip where the configured full range does not fit in the right
+/// image is always invalid, so a narrower band never adds pixels the full range cannot see.
+/// raw is the caller's reusable CV_16S scratch.
 inline Disparity runOpenCv(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& right, int min_disp,
                            int num_disp, const MatcherConfig& cfg, cv::Mat& raw) {
   checkPair(left, right, cfg);
