@@ -15,7 +15,10 @@ matcher:
   # step is that of full resolution at twice the height. The match stops growing as the drone descends.
   region_close_min_box_px: 180
 mono:
-  outside_step_px: 40  # the footprint region's grid every 20 px, the rest of the image every 40 px
+  # The footprint region's grid every 20 px (the fused decision's figure), the rest of the image every
+  # 80 px (16 x 8 points: the texture check and the error before a height is known). With 40 px the
+  # homography node took 7.9-8.0 ms alone and 12.6 ms CPU live; with 80, 2.8-4.5 ms and 4.9-6.7 ms.
+  outside_step_px: 80
 runtime:
   threads: 2
   # Up to three frames in the graph: the next frames' rectify and homography fill the cores while

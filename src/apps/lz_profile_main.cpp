@@ -21,6 +21,7 @@
 #include <time.h>
 
 #include "lz/core/error.hpp"
+#include "lz/pipeline/critical_path.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/runner.hpp"
 #include "lz/pipeline/sequential_baseline.hpp"
@@ -95,6 +96,8 @@ int main(int argc, char** argv) {
     alone_cfg.runtime.deterministic = true;
     alone_cfg.source.realtime = false;
     lz::pipeline::PipelineRunner alone(alone_cfg);
+    lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
+    alone.monitor().setTrace(&alone_trace);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one thread)..." << std::endl;
     const Pass alone_pass = runPass(alone_cfg, alone);
     const LatencyMonitor& a = alone.monitor();
@@ -103,6 +106,11 @@ int main(int argc, char** argv) {
     const double mono_chain = mono ? meanMs(a, Stage::Homography) : 0.0;
     const double critical_ms =
         meanMs(a, Stage::Rectify) + std::max(stereo_chain, mono_chain) + meanMs(a, Stage::Decide) + meanMs(a, Stage::Sink);
+    // The same path frame by frame: the work changes along a descent (the footprint region grows),
+    // so the slowest frames' own path is the fair yardstick for a p99.
+    lz::pipeline::LatencySeries frame_path;
+    for (double ms : lz::pipeline::criticalPathPerFrameMs(alone_trace.slices(), stereo, mono)) frame_path.add(ms);
+    const auto fp = frame_path.summary();
     // CPU per frame: a third deterministic pass with OpenCV on one thread, so that every stage's
     // work is on its node's thread and nothing else runs: the process's CPU per decision is then
     // the stages' CPU summed, without the time OpenCV's idle workers spend spinning between loops
@@ -166,6 +174,8 @@ int main(int argc, char** argv) {
     std::cout << fmt::format("critical path (alone): {:.2f} ms = rectify {:.2f} + max(stereo {:.2f}, mono {:.2f}) + decide {:.2f} + sink {:.2f}\n",
                              critical_ms, meanMs(a, Stage::Rectify), stereo_chain, mono_chain, meanMs(a, Stage::Decide),
                              meanMs(a, Stage::Sink));
+    std::cout << fmt::format("critical path per frame (alone): p50 {:.2f} ms, p90 {:.2f}, p99 {:.2f}, max {:.2f} ({} frames)\n",
+                             fp.p50_ms, fp.p90_ms, fp.p99_ms, fp.max_ms, fp.count);
     std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame (the stages' CPU "
                              "summed: process CPU of a pass with OpenCV on one thread; the alone pass used {:.2f} ms, its "
                              "stages' latencies sum to {:.2f} ms)\n",
@@ -178,9 +188,11 @@ int main(int argc, char** argv) {
     const double alone_hz = alone_pass.elapsed_s > 0 ? static_cast<double>(alone_pass.decisions) / alone_pass.elapsed_s : 0.0;
     std::cout << fmt::format("alone pass: {:.2f} frames/s (this graph file's settings, one frame at a time); live / alone {:.2f}\n",
                              alone_hz, alone_hz > 0 ? throughput / alone_hz : 0.0);
-    std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path (p50 {:.2f} x)\n",
+    std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path (p50 {:.2f} x); "
+                             "per frame: p99 {:.2f} x the p99 critical path (p50 {:.2f} x the p50)\n",
                              bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0,
-                             critical_ms > 0 ? e.p50_ms / critical_ms : 0.0);
+                             critical_ms > 0 ? e.p50_ms / critical_ms : 0.0, fp.p99_ms > 0 ? e.p99_ms / fp.p99_ms : 0.0,
+                             fp.p50_ms > 0 ? e.p50_ms / fp.p50_ms : 0.0);
     if (!trace_path.empty()) {
       trace.write(trace_path);
       std::cout << fmt::format("trace: {} ({} slices{})\n", trace_path, trace.size(),

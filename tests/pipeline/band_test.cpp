@@ -175,12 +175,12 @@ TEST(Region, CloseToTheGroundStepsDecisionsUnchanged) { expectCloseCoarseChanges
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {
   // Both cues: the footprint region's homography error decides once a height is known, and
-  // mono.outside_step_px only thins the grid outside that region.
+  // mono.outside_step_px only thins the grid outside that region (80 px, as both benchmark graphs).
   std::vector<std::string> sets = {"runtime.deterministic=true", "sim.fps=8",          "fusion.cues=both",
                                    "sim.scene.type=" + scene,    "sim.trajectory.start_alt_m=3",
                                    "sim.trajectory.end_alt_m=1.2"};
   const auto cfg_dense = lz::test::graphFrom("{}", sets);
-  sets.push_back("mono.outside_step_px=40");
+  sets.push_back("mono.outside_step_px=80");
   const auto [dense, coarse] = runBoth(cfg_dense, lz::test::graphFrom("{}", sets));
   expectSameDecisions(dense, coarse);
   std::printf("%s: %zu frames, %llu of %llu homography runs with the coarse grid outside the footprint region\n",

@@ -46,7 +46,7 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   EXPECT_EQ(c.matcher.matcher.num_disparities, 64);
   EXPECT_DOUBLE_EQ(c.sim.trajectory.end_alt_m, 1.5);
   EXPECT_TRUE(c.matcher.region.enabled);
-  EXPECT_EQ(c.mono.outside_step_px, 40);
+  EXPECT_EQ(c.mono.outside_step_px, 80);
   const auto k2 = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-2k.yaml");
   EXPECT_EQ(k2.sim.rig.width, 2208);
   EXPECT_EQ(k2.sim.rig.height, 1242);

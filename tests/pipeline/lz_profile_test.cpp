@@ -53,6 +53,18 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_GT(figure(out, "the alone pass used ([0-9.]+) ms"), 0.0) << out;
   EXPECT_NE(out.find("CPU pass (16 frames"), std::string::npos) << "the bound's own pass ran\n" << out;
   EXPECT_LE(critical, stage_sum + 0.05) << out;
+  // The per-frame path, from the alone pass's own slices: one per decided frame, ordered figures, and
+  // its maximum at least the path of the means (the mean of a max is at least the max of the means).
+  const double fp50 = figure(out, "critical path per frame \\(alone\\): p50 ([0-9.]+) ms");
+  const double fp99 = figure(out, "critical path per frame \\(alone\\): p50 [0-9.]+ ms, p90 [0-9.]+, p99 ([0-9.]+)");
+  const double fpmax = figure(out, "critical path per frame \\(alone\\):.* max ([0-9.]+) \\(");
+  EXPECT_EQ(figure(out, "critical path per frame \\(alone\\):.* \\(([0-9]+) frames\\)"), 16.0) << out;
+  EXPECT_GT(fp50, 0.0) << out;
+  EXPECT_LE(fp50, fp99) << out;
+  EXPECT_LE(fp99, fpmax) << out;
+  EXPECT_LE(critical, fpmax + 0.05) << out;
+  const double p99 = figure(out, "capture -> decision: p50 [0-9.]+ ms, p90 [0-9.]+, p99 ([0-9.]+)");
+  EXPECT_NEAR(figure(out, "per frame: p99 ([0-9.]+) x the p99 critical path"), p99 / fp99, 0.01 + 0.01 * p99 / fp99) << out;
   EXPECT_GT(cpu, 0.0) << out;
   const double cores = figure(out, "decisions/s = ([0-9]+) cores /");
   EXPECT_GE(cores, 1.0) << out;

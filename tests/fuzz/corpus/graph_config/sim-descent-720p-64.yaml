@@ -11,7 +11,10 @@ matcher:
   num_disparities: 64
   region: true       # the footprint region at full resolution, the rest of the image at 1/2
 mono:
-  outside_step_px: 40  # the footprint region's grid every 20 px, the rest of the image every 40 px
+  # The footprint region's grid every 20 px (the fused decision's figure), the rest of the image every
+  # 80 px (16 x 8 points: the texture check and the error before a height is known). With 40 px the
+  # homography node took 7.9-8.0 ms alone and 12.6 ms CPU live; with 80, 2.8-4.5 ms and 4.9-6.7 ms.
+  outside_step_px: 80
 runtime:
   threads: 2
   max_in_flight: 1   # on 2 cores 1 beats 2: 30 vs 25 fps, 39 vs 86 ms p50 (OpenCV parallelises inside stages)
