@@ -21,9 +21,9 @@ mono:
   outside_step_px: 80
 runtime:
   threads: 2
-  # Up to three frames in the graph: the next frames' rectify and homography fill the cores while
-  # this one's match finishes. 2 cores, 60 fps input (2x overload), three runs each: 57.2, 57.4 and
-  # 57.4 decisions/s with 3; 58.6, 46.5 and 47.2 with 2; 55.4 with 1. At 30 fps the frames hardly
-  # overlap: p50 19.1 ms with 3, 19.1 with 2, 19.5 with 1.
-  max_in_flight: 3
+  # Up to two frames in the graph: the next frame's rectify and homography fill the cores while this
+  # one's match finishes. 2 cores, 150 fps input (over the bound), mono.outside_step_px 80: 68-83
+  # decisions/s with 2, 3 or 4, but the decisions are 27-31 ms old at p50 with 2, 39-48 with 3 and 51
+  # with 4. At 30 fps the frames hardly overlap and the setting does not matter.
+  max_in_flight: 2
   decision_deadline_ms: 150

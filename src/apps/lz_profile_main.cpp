@@ -1,8 +1,9 @@
 // lz-profile: runs the real graph at a given input rate and reports where the time goes.
 //  1. "alone" pass: deterministic mode (one thread, one frame at a time): each stage's latency with
 //     nothing else running. From it: the critical path (the longest chain of stage latencies from
-//     capture to decision) and the throughput bound (cores / the process's CPU time per frame in
-//     that pass, which counts OpenCV's own threads too).
+//     capture to decision), of the means and frame by frame.
+//  1b. CPU passes, before and after the live pass: deterministic with OpenCV on one thread, so the
+//     process's CPU per frame is the stages' CPU summed; the throughput bound is cores / their mean.
 //  2. live pass: the configured arena, frames paced at --rate: per-node latency (p50/p90/p99/max),
 //     capture-to-decision latency, throughput, drops, queue depths, CPU per node; optionally a
 //     Chrome trace (one track per node, the frame seq on each slice).
@@ -61,8 +62,9 @@ double meanMs(const LatencyMonitor& m, Stage s) { return m.stage(s).count > 0 ? 
 int main(int argc, char** argv) {
   CLI::App app{
       "lz-profile: per-node latency, throughput and the limits this machine allows, for a graph file.\n"
-      "Runs the graph alone (one thread, one frame at a time: each stage's own latency), once more with\n"
-      "OpenCV on one thread (the CPU per frame), live at --rate, and as a plain sequential loop. Prints\n"
+      "Runs the graph alone (one thread, one frame at a time: each stage's own latency), with OpenCV on\n"
+      "one thread before and after the live run (the CPU per frame), live at --rate, and as a plain\n"
+      "sequential loop. Prints\n"
       "the critical path and the throughput bound next to what the live run reached."};
   std::string graph_file, trace_path;
   std::vector<std::string> sets;
@@ -115,25 +117,26 @@ int main(int argc, char** argv) {
     // work is on its node's thread and nothing else runs: the process's CPU per decision is then
     // the stages' CPU summed, without the time OpenCV's idle workers spend spinning between loops
     // (which, in the alone pass, made the bound lower than what the live run reached).
-    std::cerr << "lz-profile: CPU pass (" << frames << " frames, one thread, OpenCV on one thread)..." << std::endl;
-    Pass cpu_pass;
-    {
+    // It runs once before and once after the live pass: on a shared machine the speed drifts, and
+    // the bound uses the mean of the two, and prints both.
+    const auto cpuPass = [&](const char* when) {
+      std::cerr << "lz-profile: CPU pass " << when << " (" << frames << " frames, one thread, OpenCV on one thread)..."
+                << std::endl;
       const int cv_threads = cv::getNumThreads();
       cv::setNumThreads(1);
       lz::pipeline::PipelineRunner serial(alone_cfg);
-      cpu_pass = runPass(alone_cfg, serial);
+      const Pass pass = runPass(alone_cfg, serial);
       cv::setNumThreads(cv_threads);
-    }
+      return pass.decisions > 0 ? 1000.0 * pass.cpu_s / static_cast<double>(pass.decisions) : 0.0;
+    };
+    const double cpu_before_ms = cpuPass("before the live pass");
     double stage_sum_ms = 0;
     for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Homography, Stage::Decide, Stage::Sink}) {
       stage_sum_ms += meanMs(a, s);
     }
-    const double cpu_per_frame_ms =
-        cpu_pass.decisions > 0 ? 1000.0 * cpu_pass.cpu_s / static_cast<double>(cpu_pass.decisions) : 0.0;
     const double alone_cpu_ms =
         alone_pass.decisions > 0 ? 1000.0 * alone_pass.cpu_s / static_cast<double>(alone_pass.decisions) : 0.0;
     const int cores = std::max(1, std::min<int>(cfg.runtime.threads, static_cast<int>(std::thread::hardware_concurrency())));
-    const double bound_hz = cpu_per_frame_ms > 0 ? 1000.0 * cores / cpu_per_frame_ms : 0.0;
 
     // 2. Live.
     lz::pipeline::PipelineRunner live(cfg);
@@ -144,6 +147,10 @@ int main(int argc, char** argv) {
     const Pass p = runPass(cfg, live);
     const LatencyMonitor& m = live.monitor();
     const double throughput = p.elapsed_s > 0 ? static_cast<double>(p.decisions) / p.elapsed_s : 0.0;
+
+    const double cpu_after_ms = cpuPass("after the live pass");
+    const double cpu_per_frame_ms = 0.5 * (cpu_before_ms + cpu_after_ms);
+    const double bound_hz = cpu_per_frame_ms > 0 ? 1000.0 * cores / cpu_per_frame_ms : 0.0;
 
     // 3. The sequential baseline: the same algorithms in one plain loop, as fast as it goes.
     std::cerr << "lz-profile: sequential baseline (" << frames << " frames, plain loop)..." << std::endl;
@@ -177,9 +184,9 @@ int main(int argc, char** argv) {
     std::cout << fmt::format("critical path per frame (alone): p50 {:.2f} ms, p90 {:.2f}, p99 {:.2f}, max {:.2f} ({} frames)\n",
                              fp.p50_ms, fp.p90_ms, fp.p99_ms, fp.max_ms, fp.count);
     std::cout << fmt::format("throughput bound: {:.2f} decisions/s = {} cores / {:.2f} ms CPU per frame (the stages' CPU "
-                             "summed: process CPU of a pass with OpenCV on one thread; the alone pass used {:.2f} ms, its "
-                             "stages' latencies sum to {:.2f} ms)\n",
-                             bound_hz, cores, cpu_per_frame_ms, alone_cpu_ms, stage_sum_ms);
+                             "summed: process CPU of a pass with OpenCV on one thread, the mean of {:.2f} ms before the live pass "
+                             "and {:.2f} after it; the alone pass used {:.2f} ms, its stages' latencies sum to {:.2f} ms)\n",
+                             bound_hz, cores, cpu_per_frame_ms, cpu_before_ms, cpu_after_ms, alone_cpu_ms, stage_sum_ms);
     std::cout << fmt::format("sequential baseline: {:.2f} frames/s (plain loop, {} frames); graph / baseline {:.2f}\n",
                              base.framesPerSecond(), base.frames,
                              base.framesPerSecond() > 0 ? throughput / base.framesPerSecond() : 0.0);

@@ -51,7 +51,8 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   const double cpu = figure(out, "/ ([0-9.]+) ms CPU per frame");
   const double stage_sum = figure(out, "its stages' latencies sum to ([0-9.]+) ms");
   EXPECT_GT(figure(out, "the alone pass used ([0-9.]+) ms"), 0.0) << out;
-  EXPECT_NE(out.find("CPU pass (16 frames"), std::string::npos) << "the bound's own pass ran\n" << out;
+  EXPECT_NE(out.find("CPU pass before the live pass (16 frames"), std::string::npos) << "the bound's own pass ran\n" << out;
+  EXPECT_NE(out.find("CPU pass after the live pass (16 frames"), std::string::npos) << "and ran again after\n" << out;
   EXPECT_LE(critical, stage_sum + 0.05) << out;
   // The per-frame path, from the alone pass's own slices: one per decided frame, ordered figures, and
   // its maximum at least the path of the means (the mean of a max is at least the max of the means).
@@ -66,6 +67,11 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   const double p99 = figure(out, "capture -> decision: p50 [0-9.]+ ms, p90 [0-9.]+, p99 ([0-9.]+)");
   EXPECT_NEAR(figure(out, "per frame: p99 ([0-9.]+) x the p99 critical path"), p99 / fp99, 0.01 + 0.01 * p99 / fp99) << out;
   EXPECT_GT(cpu, 0.0) << out;
+  const double cpu_before = figure(out, "the mean of ([0-9.]+) ms before the live pass");
+  const double cpu_after = figure(out, "before the live pass and ([0-9.]+) after it");
+  EXPECT_GT(cpu_before, 0.0) << out;
+  EXPECT_GT(cpu_after, 0.0) << out;
+  EXPECT_NEAR(cpu, 0.5 * (cpu_before + cpu_after), 0.02) << "the bound's CPU per frame is the mean of the two passes\n" << out;
   const double cores = figure(out, "decisions/s = ([0-9]+) cores /");
   EXPECT_GE(cores, 1.0) << out;
   EXPECT_NEAR(bound, 1000.0 * cores / cpu, 0.02 * bound + 0.01) << "bound = cores / CPU per frame\n" << out;
