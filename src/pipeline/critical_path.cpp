@@ -23,7 +23,8 @@ std::vector<double> criticalPathPerFrameMs(const std::vector<TraceRecorder::Slic
   }
   std::vector<double> out;
   out.reserve(frames.size());
-  for (const auto& [seq, f] : frames) {
+  for (const auto& entry : frames) {  // (not a structured binding: clang cannot capture one, below)
+    const Frame& f = entry.second;
     if (!f.decided) continue;
     const auto at = [&f](Stage s) { return f.ms[static_cast<size_t>(s)]; };
     const double stereo_ms = stereo ? at(Stage::Match) + at(Stage::Cloud) + at(Stage::Grid) : 0.0;
