@@ -103,11 +103,10 @@ int main(int argc, char** argv) {
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one thread)..." << std::endl;
     const Pass alone_pass = runPass(alone_cfg, alone);
     const LatencyMonitor& a = alone.monitor();
-    const double stereo_chain =
-        stereo ? meanMs(a, Stage::Match) + meanMs(a, Stage::Cloud) + meanMs(a, Stage::Grid) : 0.0;
-    const double mono_chain = mono ? meanMs(a, Stage::Homography) : 0.0;
-    const double critical_ms =
-        meanMs(a, Stage::Rectify) + std::max(stereo_chain, mono_chain) + meanMs(a, Stage::Decide) + meanMs(a, Stage::Sink);
+    lz::pipeline::StageMs mean_ms{};
+    for (int i = 0; i < LatencyMonitor::kStages; ++i) mean_ms[static_cast<size_t>(i)] = meanMs(a, static_cast<Stage>(i));
+    const auto path = lz::pipeline::criticalPath(mean_ms, stereo, mono);
+    const double critical_ms = path.total_ms;
     // The same path frame by frame: the work changes along a descent (the footprint region grows),
     // so the slowest frames' own path is the fair yardstick for a p99.
     lz::pipeline::LatencySeries frame_path;
@@ -179,7 +178,7 @@ int main(int argc, char** argv) {
                              m.frames_dropped.load(), m.frames_expired_waiting.load(), m.deadline_aborts.load(),
                              m.late_results.load());
     std::cout << fmt::format("critical path (alone): {:.2f} ms = rectify {:.2f} + max(stereo {:.2f}, mono {:.2f}) + decide {:.2f} + sink {:.2f}\n",
-                             critical_ms, meanMs(a, Stage::Rectify), stereo_chain, mono_chain, meanMs(a, Stage::Decide),
+                             critical_ms, meanMs(a, Stage::Rectify), path.stereo_ms, path.mono_ms, meanMs(a, Stage::Decide),
                              meanMs(a, Stage::Sink));
     std::cout << fmt::format("critical path per frame (alone): p50 {:.2f} ms, p90 {:.2f}, p99 {:.2f}, max {:.2f} ({} frames)\n",
                              fp.p50_ms, fp.p90_ms, fp.p99_ms, fp.max_ms, fp.count);

@@ -1,17 +1,23 @@
 #include "lz/pipeline/critical_path.hpp"
 
 #include <algorithm>
-#include <array>
 #include <map>
 
-#include "lz/pipeline/latency_monitor.hpp"
-
 namespace lz::pipeline {
+
+CriticalPath criticalPath(const StageMs& ms, bool stereo, bool mono) {
+  const auto at = [&ms](Stage s) { return ms[static_cast<size_t>(s)]; };
+  CriticalPath p;
+  p.stereo_ms = stereo ? at(Stage::Match) + at(Stage::Cloud) + at(Stage::Grid) : 0.0;
+  p.mono_ms = mono ? at(Stage::Homography) : 0.0;
+  p.total_ms = at(Stage::Rectify) + std::max(p.stereo_ms, p.mono_ms) + at(Stage::Decide) + at(Stage::Sink);
+  return p;
+}
 
 std::vector<double> criticalPathPerFrameMs(const std::vector<TraceRecorder::Slice>& slices, bool stereo, bool mono) {
   constexpr int kStages = LatencyMonitor::kStages;
   struct Frame {
-    std::array<double, kStages> ms{};
+    StageMs ms{};
     bool decided = false;
   };
   std::map<int64_t, Frame> frames;
@@ -23,13 +29,8 @@ std::vector<double> criticalPathPerFrameMs(const std::vector<TraceRecorder::Slic
   }
   std::vector<double> out;
   out.reserve(frames.size());
-  for (const auto& entry : frames) {  // (not a structured binding: clang cannot capture one, below)
-    const Frame& f = entry.second;
-    if (!f.decided) continue;
-    const auto at = [&f](Stage s) { return f.ms[static_cast<size_t>(s)]; };
-    const double stereo_ms = stereo ? at(Stage::Match) + at(Stage::Cloud) + at(Stage::Grid) : 0.0;
-    const double mono_ms = mono ? at(Stage::Homography) : 0.0;
-    out.push_back(at(Stage::Rectify) + std::max(stereo_ms, mono_ms) + at(Stage::Decide) + at(Stage::Sink));
+  for (const auto& entry : frames) {
+    if (entry.second.decided) out.push_back(criticalPath(entry.second.ms, stereo, mono).total_ms);
   }
   return out;
 }

@@ -52,4 +52,21 @@ TEST(CriticalPath, EachFrameTakesItsLongerBranch) {
   EXPECT_TRUE(criticalPathPerFrameMs({}, true, true).empty());
 }
 
+TEST(CriticalPath, OfStageTimesNamesItsBranches) {
+  lz::pipeline::StageMs ms{};
+  ms[static_cast<size_t>(Stage::Rectify)] = 1.0;
+  ms[static_cast<size_t>(Stage::Match)] = 2.0;
+  ms[static_cast<size_t>(Stage::Cloud)] = 0.5;
+  ms[static_cast<size_t>(Stage::Homography)] = 3.0;
+  ms[static_cast<size_t>(Stage::Sink)] = 0.25;
+  ms[static_cast<size_t>(Stage::Imu)] = 100.0;  // not on the path
+  const auto both = lz::pipeline::criticalPath(ms, true, true);
+  EXPECT_DOUBLE_EQ(both.stereo_ms, 2.5);
+  EXPECT_DOUBLE_EQ(both.mono_ms, 3.0);
+  EXPECT_DOUBLE_EQ(both.total_ms, 1.0 + 3.0 + 0.25);
+  const auto stereo = lz::pipeline::criticalPath(ms, true, false);
+  EXPECT_DOUBLE_EQ(stereo.mono_ms, 0.0);
+  EXPECT_DOUBLE_EQ(stereo.total_ms, 1.0 + 2.5 + 0.25);
+}
+
 }  // namespace
