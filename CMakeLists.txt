@@ -30,7 +30,7 @@ find_package(Threads REQUIRED)
 include(cmake/lz_module.cmake)
 
 # Modules, lowest layer first. Each is include/lz/<m> + src/<m>; dependencies point downward only.
-lz_module(core    DEPS Eigen3::Eigen fmt::fmt opencv_core)
+lz_module(core    DEPS Eigen3::Eigen fmt::fmt opencv_core TBB::tbb)
 lz_module(terrain DEPS lz_core opencv_imgproc)
 lz_module(sim     DEPS lz_core opencv_imgproc opencv_calib3d TBB::tbb)
 # The tsan preset: the simulator (test input, not the product) is built without TSan's

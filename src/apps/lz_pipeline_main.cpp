@@ -16,6 +16,7 @@
 #include "lz/core/error.hpp"
 #include "lz/pipeline/flight_recorder.hpp"
 #include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
 
 namespace {
@@ -93,6 +94,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (cfg.outputs.print_config) lz::pipeline::printGraphConfig(cfg, std::cerr);
+    // Before any OpenCV call and any other thread (setParallelForBackend is not thread-safe).
+    lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
 
     if (cfg.source.type == "sim") std::cerr << "lz: rendering the simulated descent ahead into memory..." << std::endl;
     auto source = lz::pipeline::makeSource(cfg);

@@ -23,6 +23,7 @@
 
 #include "lz/core/error.hpp"
 #include "lz/pipeline/critical_path.hpp"
+#include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/runner.hpp"
 #include "lz/pipeline/sequential_baseline.hpp"
@@ -66,7 +67,7 @@ int main(int argc, char** argv) {
       "one thread before and after the live run (the CPU per frame), live at --rate, and as a plain\n"
       "sequential loop. Prints\n"
       "the critical path and the throughput bound next to what the live run reached."};
-  std::string graph_file, trace_path;
+  std::string graph_file, trace_path, alone_trace_path;
   std::vector<std::string> sets;
   int frames = 120;
   double rate_hz = 30.0;
@@ -78,6 +79,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 1000.0));
   app.add_option("--threads,-j", threads, "arena size for the live pass (default: runtime.threads)")->check(CLI::PositiveNumber);
   app.add_option("--trace", trace_path, "write a Chrome trace-event JSON of the live pass (Perfetto, chrome://tracing)");
+  app.add_option("--alone-trace", alone_trace_path,
+                 "write the alone pass's trace too (each stage's own latency, frame by frame: where the per-frame critical path comes from)");
   app.footer("Exit codes: 0 ok; 2 bad input or config; 1 internal error.");
   if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
 
@@ -91,6 +94,8 @@ int main(int argc, char** argv) {
     cfg.outputs.overlay_dir.clear();
     cfg.runtime.stats_period_ms = 0;
     lz::pipeline::finalizeGraphConfig(cfg);
+    // Before any OpenCV call and any other thread (setParallelForBackend is not thread-safe).
+    lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
     const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
 
     // 1. Alone.
@@ -199,6 +204,10 @@ int main(int argc, char** argv) {
                              bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0,
                              critical_ms > 0 ? e.p50_ms / critical_ms : 0.0, fp.p99_ms > 0 ? e.p99_ms / fp.p99_ms : 0.0,
                              fp.p50_ms > 0 ? e.p50_ms / fp.p50_ms : 0.0);
+    if (!alone_trace_path.empty()) {
+      alone_trace.write(alone_trace_path);
+      std::cout << fmt::format("alone trace: {} ({} slices)\n", alone_trace_path, alone_trace.size());
+    }
     if (!trace_path.empty()) {
       trace.write(trace_path);
       std::cout << fmt::format("trace: {} ({} slices{})\n", trace_path, trace.size(),

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -9,6 +10,7 @@
 #include <utility>
 
 #include "lz/core/error.hpp"
+#include "lz/core/parallel_for.hpp"
 
 namespace lz::mono {
 
@@ -150,14 +152,36 @@ HomographyResult HomographyCue::process(const cv::Mat& grey, int64_t t_ns, const
   r.grid_points = static_cast<int>(grid.size());
 
   // Track P from the previous frame into this one.
+  // LK tracks every point on its own, so the points are cut into chunks, each tracked forward and
+  // back as one task of lz::parallelFor: the same result as one call over all of them, but the
+  // chunks stay parallel when another stage's OpenCV loop is running (cv::parallel_for_ would then
+  // run this whole call on one thread), and an idle thread of the graph can take a chunk.
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, cfg_.lk_max_iter, cfg_.lk_epsilon);
-  cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, grid, next_pts_, status_, cv::noArray(), win, cfg_.lk_levels, crit, 0,
-                           cfg_.lk_min_eig_threshold);
+  const int n = static_cast<int>(grid.size());
+  const int chunks = std::clamp(n / kMinChunkPoints, 1, kMaxChunks);
+  next_pts_.resize(grid.size());
+  status_.resize(grid.size());
+  back_pts_.resize(grid.size());
+  back_status_.resize(grid.size());
+  lz::parallelFor(chunks, [&](int begin, int end) {
+    std::vector<cv::Point2f> from, to, back;
+    std::vector<uchar> st, back_st;
+    for (int c = begin; c < end; ++c) {
+      const auto lo = static_cast<ptrdiff_t>(n) * c / chunks, hi = static_cast<ptrdiff_t>(n) * (c + 1) / chunks;
+      from.assign(grid.begin() + lo, grid.begin() + hi);
+      cv::calcOpticalFlowPyrLK(prev_pyr_, cur_pyr_, from, to, st, cv::noArray(), win, cfg_.lk_levels, crit, 0,
+                               cfg_.lk_min_eig_threshold);
+      std::copy(to.begin(), to.end(), next_pts_.begin() + lo);
+      std::copy(st.begin(), st.end(), status_.begin() + lo);
+      if (cfg_.fb_check_px > 0.0) {
+        cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, to, back, back_st, cv::noArray(), win, cfg_.lk_levels, crit, 0,
+                                 cfg_.lk_min_eig_threshold);
+        std::copy(back.begin(), back.end(), back_pts_.begin() + lo);
+        std::copy(back_st.begin(), back_st.end(), back_status_.begin() + lo);
+      }
+    }
+  });
   r.tracking_ran = true;
-  if (cfg_.fb_check_px > 0.0) {
-    cv::calcOpticalFlowPyrLK(cur_pyr_, prev_pyr_, next_pts_, back_pts_, back_status_, cv::noArray(), win,
-                             cfg_.lk_levels, crit, 0, cfg_.lk_min_eig_threshold);
-  }
 
   const float max_x = static_cast<float>(size_.width - 1), max_y = static_cast<float>(size_.height - 1);
   const double fb2 = cfg_.fb_check_px * cfg_.fb_check_px;

@@ -190,6 +190,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("deterministic", r.deterministic, "one thread, in order, no deadlines (tests, replay)");
     c.field("stats_period_ms", r.stats_period_ms, 0, 600000, "live stats line period (0 = off)");
     c.field("max_pair_skew_ms", r.max_pair_skew_ms, 0, 10000, "left/right sensor times further apart => bad frame (ABORT)");
+    c.choice("opencv_parallel", r.opencv_parallel, {"arena", "opencv"},
+             "OpenCV's parallel loops: on the graph's threads, isolated (arena) or in OpenCV's own arena (opencv)");
   });
   b.section("mavlink", [&](ConfigBinder& c) {
     auto& m = g.mavlink;

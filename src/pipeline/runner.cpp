@@ -71,10 +71,11 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   }
   DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, sink_writer);
   // Live mode: every arena slot goes to a TBB worker and the calling thread sleeps (a thread waiting
-  // in wait_for_all spins and takes a core from the stages). OpenCV's TBB backend runs its parallel
-  // loops in a global arena of its own: a node that enters it needs one more worker to help, so the
-  // market allows threads + 1 workers. Measured at 1280x720 (BM, 96 disparities): match p50 26 ms
-  // this way against 34-50 ms with the main thread in wait_for_all.
+  // in wait_for_all spins and takes a core from the stages). With runtime.opencv_parallel "opencv",
+  // OpenCV's TBB backend runs its parallel loops in a global arena of its own: a node that enters it
+  // needs one more worker to help, so the market allows threads + 1 workers ("arena", the default,
+  // keeps them in this arena: lz/pipeline/opencv_parallel_backend.hpp). Measured at 1280x720 (BM,
+  // 96 disparities): match p50 26 ms this way against 34-50 ms with the main thread in wait_for_all.
   // Deterministic mode: one slot, taken by the calling thread.
   tbb::global_control workers(tbb::global_control::max_allowed_parallelism,
                               static_cast<size_t>(std::max(2, cfg_.runtime.threads + 2)));

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "lz/core/error.hpp"
+#include "lz/core/parallel_for.hpp"
 #include "matcher_checks.hpp"
 
 namespace lz::stereo {
@@ -69,10 +70,8 @@ Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_d
   }
   raw_.create(left.size(), CV_16S);
   auto rowsOf = [&](int i) { return cv::Range(rows * i / n, rows * (i + 1) / n); };
-  cv::parallel_for_(
-      cv::Range(0, n),
-      [&](const cv::Range& range) {
-        for (int i = range.start; i < range.end; ++i) {
+  lz::parallelFor(n, [&](int begin, int end) {
+        for (int i = begin; i < end; ++i) {
           const cv::Range own = rowsOf(i);
           // OpenCV 4.6's x-Sobel pre-filter works on row pairs: a stripe starting on an odd row
           // gives a different last row at the image's bottom edge. Start every stripe on an even row.
@@ -84,8 +83,7 @@ Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_d
           bm.compute(left.rowRange(ext), right.rowRange(ext), out);
           out.rowRange(own.start - ext.start, own.end - ext.start).copyTo(raw_.rowRange(own));
         }
-      },
-      n);
+      });
   // StereoBM's own step, on the whole image: the same marker, window and range (16x fixed point).
   if (cfg_.speckle_window > 0) {
     cv::filterSpeckles(raw_, (min_disp - 1) * 16, cfg_.speckle_window, cfg_.speckle_range, speckle_buf_);

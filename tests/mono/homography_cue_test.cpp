@@ -10,6 +10,7 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 #include <random>
 #include <string>
 #include <vector>
@@ -493,6 +494,38 @@ TEST(HomographyCueConfig, ValidationNamesTheKey) {
   } catch (const lz::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("least_squares, ransac"), std::string::npos) << e.what();
   }
+}
+
+TEST(HomographyCue, ChunkedTrackingEqualsOneOpenCvCall) {
+  // The cue tracks its grid in chunks (HomographyCue::kMinChunkPoints); every point must come out
+  // exactly as one cv::calcOpticalFlowPyrLK call over all of them gives it, forward-backward check
+  // included.
+  const HomographyCueConfig cfg;
+  const auto& f = rigid();
+  HomographyCue cue(cfg);
+  cue.process(f[0], 0);
+  const HomographyResult r = cue.process(f[1], kFrameNs);
+  ASSERT_TRUE(r.tracking_ran);
+  ASSERT_GT(r.tracked_points, 2 * HomographyCue::kMinChunkPoints) << "too few points for more than one chunk";
+
+  const cv::Size win(cfg.lk_window_px, cfg.lk_window_px);
+  std::vector<cv::Mat> prev_pyr, cur_pyr;
+  cv::buildOpticalFlowPyramid(f[0], prev_pyr, win, cfg.lk_levels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  cv::buildOpticalFlowPyramid(f[1], cur_pyr, win, cfg.lk_levels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, false);
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, cfg.lk_max_iter, cfg.lk_epsilon);
+  std::vector<cv::Point2f> next, back;
+  std::vector<uchar> status, back_status;
+  cv::calcOpticalFlowPyrLK(prev_pyr, cur_pyr, r.prev_points, next, status, cv::noArray(), win, cfg.lk_levels, crit, 0,
+                           cfg.lk_min_eig_threshold);
+  cv::calcOpticalFlowPyrLK(cur_pyr, prev_pyr, next, back, back_status, cv::noArray(), win, cfg.lk_levels, crit, 0,
+                           cfg.lk_min_eig_threshold);
+  ASSERT_EQ(next.size(), r.cur_points.size());
+  int differ = 0;
+  for (size_t i = 0; i < next.size(); ++i) {
+    EXPECT_TRUE(status[i] && back_status[i]) << "point " << i << " was kept by the cue, lost by one call";
+    differ += next[i] != r.cur_points[i];
+  }
+  EXPECT_EQ(differ, 0) << "of " << next.size() << " points";
 }
 
 }  // namespace

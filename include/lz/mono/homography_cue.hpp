@@ -94,6 +94,11 @@ struct HomographyResult {
 /// process() called serially. Never exits; errors are lz::InputError.
 class HomographyCue {
  public:
+  /// Lucas-Kanade runs in chunks of at least this many points (one lz::parallelFor task each) ...
+  static constexpr int kMinChunkPoints = 64;
+  /// ... and at most this many chunks per frame.
+  static constexpr int kMaxChunks = 8;
+
   /// Validates cfg (throws lz::InputError on a bad field).
   explicit HomographyCue(const HomographyCueConfig& cfg = {});
 

@@ -66,6 +66,7 @@ struct RuntimeConfig {
   bool deterministic = false;         ///< one thread, every frame processed in order, no deadlines
   double max_pair_skew_ms = 5;        ///< a pair whose left and right sensor times differ more is a bad frame
   double stats_period_ms = 1000;      ///< live stats line period on stderr (0 = off)
+  std::string opencv_parallel = "arena";  ///< OpenCV's parallel loops: "arena" (on the calling node's threads) | "opencv" (OpenCV's own arena); set by the apps' main
 };
 
 struct OutputsConfig {

@@ -4,11 +4,13 @@
 //
 // Striped: an image of at least 2 * kMinStripeRows rows is cut into horizontal stripes (each with
 // block_size / 2 + 1 rows of overlap on either side), matched as separate StereoBM calls in one
-// cv::parallel_for_, joined, and speckle-filtered whole, which gives exactly the disparity of one
-// StereoBM call on the whole image. Why: StereoBM sizes its own parallel loop by width x disparities
-// (OpenCV 4.6: 8e6 / (width * ndisp) rows per stripe), so a 640-wide coarse pass is one task and a
-// 500-wide region crop two; when another node holds the other core (the homography beside the
-// match), that loop runs serially. More, smaller tasks let the TBB workers share them.
+// lz::parallelFor (lz/core/parallel_for.hpp), joined, and speckle-filtered whole, which gives exactly
+// the disparity of one StereoBM call on the whole image. Why: StereoBM sizes its own parallel loop
+// by width x disparities (OpenCV 4.6: 8e6 / (width * ndisp) rows per stripe), so a 640-wide coarse
+// pass is one task and a 500-wide region crop two; when another node holds the other core (the
+// homography beside the match), that loop runs serially. More, smaller tasks let the TBB workers
+// share them, and lz::parallelFor keeps them parallel where cv::parallel_for_ would run the whole
+// call on one thread because another node's OpenCV loop is running.
 #include <opencv2/calib3d.hpp>
 #include <vector>
 
