@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <fstream>
 #include <functional>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -93,6 +94,15 @@ void onNewBuffer(ArvStream* stream, void* data) {
 void onStreamEvent(void* data, ArvStreamCallbackType type, ArvBuffer*) {
   auto* c = static_cast<AravisCamera::Conn*>(data);
   if (type == ARV_STREAM_CALLBACK_TYPE_INIT && c->nice != 0) arv_make_thread_high_priority(c->nice);
+}
+
+// net.core.rmem_max: the most a process without CAP_NET_ADMIN's SO_RCVBUFFORCE may ask for (0 =
+// unreadable).
+int64_t readRmemMax() {
+  std::ifstream in("/proc/sys/net/core/rmem_max");
+  int64_t v = 0;
+  if (!(in >> v)) return 0;
+  return v;
 }
 
 }  // namespace
@@ -314,9 +324,14 @@ void AravisCamera::configure(Conn& c) {
   if (ARV_IS_GV_STREAM(c.stream)) {
     // The default receive buffer loses frames at 640x480. Aravis's automatic mode sizes the socket
     // buffer to the payload only once the first frame is under way, which loses that frame; a fixed
-    // size of two payloads from the start does not (the kernel caps it at net.core.rmem_max).
-    const gint bytes = static_cast<gint>(std::min<guint64>(2ULL * payload, 64ULL << 20));
-    g_object_set(c.stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size", bytes, nullptr);
+    // size from the start does not. Measured on loopback at 640x480 and 30 fps, with the receiving
+    // process stopped for a while: two payloads lost a frame after a 70 ms stall, eight lost nothing
+    // after 150 ms. The kernel caps the size at net.core.rmem_max (socketBufferWarning()).
+    const guint64 want = std::min<guint64>(static_cast<guint64>(std::max(1, s_.socket_buffer_frames)) * payload, 1ULL << 30);
+    g_object_set(c.stream, "socket-buffer", ARV_GV_STREAM_SOCKET_BUFFER_FIXED, "socket-buffer-size",
+                 static_cast<gint>(want), nullptr);
+    socket_buffer_bytes_.store(static_cast<int64_t>(want));
+    socket_buffer_cap_bytes_.store(readRmemMax());
   }
   const int n = std::max(2, s_.buffers);
   c.arrive = std::vector<std::atomic<int64_t>>(static_cast<size_t>(n));
@@ -446,6 +461,17 @@ CameraCounters AravisCamera::counters() const {
 std::string AravisCamera::lastError() const {
   std::lock_guard<std::mutex> lock(mu_);
   return last_error_;
+}
+
+std::string AravisCamera::socketBufferWarning() const {
+  const int64_t want = socket_buffer_bytes_.load(), cap = socket_buffer_cap_bytes_.load();
+  if (want <= 0 || cap <= 0 || cap >= want) return "";
+  const double frames = static_cast<double>(cap) * std::max(1, s_.socket_buffer_frames) / static_cast<double>(want);
+  return fmt::format(
+      "{} camera '{}': receive buffer capped at {} bytes by net.core.rmem_max ({:.1f} of the {} frames of "
+      "source.camera.socket_buffer_frames): a short stall of the receive thread loses packets; raise it with "
+      "sysctl -w net.core.rmem_max={}",
+      role_, id_, cap, frames, s_.socket_buffer_frames, want);
 }
 
 }  // namespace lz::capture

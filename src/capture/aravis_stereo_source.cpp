@@ -229,9 +229,16 @@ std::string AravisStereoSource::statsLine() const {
 }
 
 std::string AravisStereoSource::describe() const {
-  return fmt::format("aravis left '{}' right '{}' {}x{} {} trigger {}{} pairing {} (tol {} ms) timeout {} ms", s_.left_id,
-                     s_.right_id, cams_[0]->width(), cams_[0]->height(), s_.pixel_format, s_.trigger,
-                     on_demand_ ? " (on demand)" : "", s_.pairing, s_.pair_tolerance_ms, s_.timeout_ms);
+  std::string d = fmt::format("aravis left '{}' right '{}' {}x{} {} trigger {}{} pairing {} (tol {} ms) timeout {} ms", s_.left_id,
+                              s_.right_id, cams_[0]->width(), cams_[0]->height(), s_.pixel_format, s_.trigger,
+                              on_demand_ ? " (on demand)" : "", s_.pairing, s_.pair_tolerance_ms, s_.timeout_ms);
+  if (const int64_t b = cams_[0]->socketBufferBytes(); b > 0) {
+    d += fmt::format(" receive buffer {} frames ({:.1f} MiB)", s_.socket_buffer_frames, static_cast<double>(b) / (1 << 20));
+  }
+  for (const auto& c : cams_) {
+    if (std::string w = c->socketBufferWarning(); !w.empty()) d += "\nWARNING: " + w;
+  }
+  return d;
 }
 
 }  // namespace lz::capture

@@ -44,6 +44,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
       k.field("packet_size", m.packet_size, 0, 65535, "GigE Vision packet size in bytes (0 = the camera's; 9000 on jumbo-frame links)");
       k.field("packet_socket", m.packet_socket, "let Aravis use its packet socket as root (receives nothing on loopback)");
       k.field("buffers", m.buffers, 2, 256, "fixed stream buffer pool per camera");
+      k.field("socket_buffer_frames", m.socket_buffer_frames, 1, 64,
+              "GigE receive socket buffer in frames: how long the receive thread may stall without losing packets (capped by net.core.rmem_max)");
       k.choice("pairing", m.pairing, {"frame_id", "timestamp", "host_timestamp"},
                "pair left/right by frame id, camera timestamp (one clock: PTP) or host arrival time");
       k.field("pair_tolerance_ms", m.pair_tolerance_ms, 0, 1000, "max timestamp gap of a pair (frame_id: to learn the id offset)");

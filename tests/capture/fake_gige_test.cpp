@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "camera_test_support.hpp"
+#include "lz/capture/aravis_camera.hpp"
 #include "lz/capture/aravis_stereo_source.hpp"
 #include "lz/core/time.hpp"
 #include "pipeline/test_support.hpp"
@@ -204,6 +205,72 @@ TEST_F(TwoFakeCameras, UnknownCameraIdExits2NamingTheKey) {
   EXPECT_EQ(rc, 2) << out;
   EXPECT_NE(out.find("source.camera.right_id"), std::string::npos) << out;
   EXPECT_NE(out.find("Aravis-Fake-NOSUCH"), std::string::npos) << out;
+}
+
+// One camera's receiver stalled `stall_ms` every 20 good frames, `stalls` times. The notify
+// callback runs on Aravis's stream thread, so sleeping in it stalls the receiver exactly as a
+// starved thread would: packets pile up in the socket buffer until it is full.
+struct Stalled {
+  capture::CameraCounters counters;
+  int stalls = 0;
+  int64_t buffer_bytes = 0, cap_bytes = 0;
+};
+Stalled stallReceiver(capture::CameraSettings s, int buffer_frames, double stall_ms, int stalls) {
+  s.socket_buffer_frames = buffer_frames;
+  capture::AravisCamera cam("left", s.left_id, s, kGraph);
+  std::atomic<int> good{0}, done{0};
+  cam.setNotify([&] {
+    const int k = ++good;
+    if (k % 20 == 10 && done.load() < stalls) {
+      std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(stall_ms));
+      ++done;
+    }
+  });
+  cam.open();
+  const int64_t end = steadyNowNs() + msToNs(15000);
+  capture::CameraImage img;
+  while (steadyNowNs() < end && good.load() < 20 * stalls + 10) {
+    cam.take(img);
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return {cam.counters(), done.load(), cam.socketBufferBytes(), cam.socketBufferCapBytes()};
+}
+
+TEST_F(TwoFakeCameras, ReceiveThreadStallsOf120MsLoseNoPacketsWithTheDefaultBuffer) {
+  const auto cfg = fakeGraph();
+  // The default (8 frames at 640x480, 2.3 MiB) holds 120 ms of the 30 fps stream: 3.6 frames.
+  const Stalled def = stallReceiver(cfg.source.camera, cfg.source.camera.socket_buffer_frames, 120, 3);
+  if (def.cap_bytes > 0 && def.cap_bytes < def.buffer_bytes) {
+    GTEST_SKIP() << "net.core.rmem_max " << def.cap_bytes << " is below the default receive buffer " << def.buffer_bytes;
+  }
+  EXPECT_EQ(cfg.source.camera.socket_buffer_frames, 8);
+  EXPECT_EQ(def.stalls, 3);
+  EXPECT_EQ(def.counters.failed, 0u) << def.counters.missing_packets << " packets missing";
+  EXPECT_GE(def.counters.completed, 70u);
+  // The same stalls with one frame of buffer lose packets: the stall is real, and the buffer is
+  // what carries the stream through it.
+  const Stalled one = stallReceiver(cfg.source.camera, 1, 120, 3);
+  EXPECT_EQ(one.stalls, 3);
+  EXPECT_GE(one.counters.failed, 1u);
+  EXPECT_GT(one.counters.missing_packets, 0u);
+  std::cout << "8-frame buffer: failed " << def.counters.failed << " missing_pkts " << def.counters.missing_packets
+            << "; 1-frame buffer: failed " << one.counters.failed << " missing_pkts " << one.counters.missing_packets << "\n";
+}
+
+TEST_F(TwoFakeCameras, ReceiveBufferOverTheKernelCapIsAWarningInTheSourceLine) {
+  auto src = pipeline::makeSource(fakeGraph());
+  auto* cams = dynamic_cast<capture::AravisStereoSource*>(src.get());
+  ASSERT_NE(cams, nullptr);
+  const std::string ok = src->describe();
+  EXPECT_NE(ok.find("receive buffer 8 frames (2.3 MiB)"), std::string::npos) << ok;
+  EXPECT_EQ(ok.find("WARNING"), std::string::npos) << ok;
+  src.reset();
+  // 64 frames at 640x480 are 19.7 MB, over this machine's cap (4 MiB here; Debian's default is 208 KiB).
+  auto big = pipeline::makeSource(fakeGraph({"source.camera.socket_buffer_frames=64"}));
+  const std::string d = big->describe();
+  EXPECT_NE(d.find("WARNING: left camera 'Aravis-Fake-LZLEFT': receive buffer capped"), std::string::npos) << d;
+  EXPECT_NE(d.find("WARNING: right camera"), std::string::npos) << d;
+  EXPECT_NE(d.find("sysctl -w net.core.rmem_max=19660800"), std::string::npos) << d;
 }
 
 TEST_F(TwoFakeCameras, ListCamerasShowsBoth) {

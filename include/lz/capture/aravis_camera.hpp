@@ -38,6 +38,7 @@ struct CameraSettings {
   int packet_size = 0;                 ///< GigE packet size in bytes (0 = camera default)
   bool packet_socket = false;          ///< allow Aravis's packet socket (root only; receives nothing on lo)
   int buffers = 8;                     ///< fixed stream buffer pool per camera
+  int socket_buffer_frames = 8;        ///< GigE receive socket buffer, in frames: how long the receive thread may stall losslessly
   std::string pairing = "timestamp";   ///< frame_id | timestamp | host_timestamp
   double pair_tolerance_ms = 5;
   double timeout_ms = 500;             ///< no stereo pair for this long = camera fault (ABORT camera)
@@ -89,8 +90,7 @@ class AravisCamera {
   /// steady_clock ns of the last good buffer (or of open()).
   int64_t lastFrameNs() const { return last_frame_ns_.load(); }
   /// True once the current connection delivered a good buffer. Until then the camera gets a
-  /// start-up grace (kStartGraceMs): Aravis 0.8 sizes the socket buffer on the first frame, so the
-  /// first frame after AcquisitionStart often arrives incomplete.
+  /// start-up grace (kStartGraceMs): the first frame after AcquisitionStart often arrives incomplete.
   bool deliveredSinceOpen() const { return frame_since_open_.load(); }
   static constexpr double kStartGraceMs = 1000;
   CameraCounters counters() const;
@@ -98,6 +98,13 @@ class AravisCamera {
   const std::string& role() const { return role_; }
   int width() const { return width_.load(); }
   int height() const { return height_.load(); }
+  /// GigE receive socket buffer asked for (socket_buffer_frames payloads; 0 before open() and on
+  /// USB3), and the kernel's cap on it (net.core.rmem_max; 0 when unreadable). Below the request,
+  /// the receive thread loses packets after a shorter stall than the config says.
+  int64_t socketBufferBytes() const { return socket_buffer_bytes_.load(); }
+  int64_t socketBufferCapBytes() const { return socket_buffer_cap_bytes_.load(); }
+  /// "" or a one-line warning naming the cap and the sysctl that lifts it.
+  std::string socketBufferWarning() const;
   std::string lastError() const;
   /// Called on the stream thread after a buffer lands in the mailbox (must not block).
   void setNotify(std::function<void()> fn);
@@ -112,6 +119,7 @@ class AravisCamera {
   std::string role_, id_, file_;
   CameraSettings s_;
   std::atomic<int> width_{0}, height_{0};  // written by open() (the supervisor's thread on reconnects)
+  std::atomic<int64_t> socket_buffer_bytes_{0}, socket_buffer_cap_bytes_{0};  // written by open()
   mutable std::mutex mu_;          // guards conn_ and the totals; never taken by the stream thread
   std::unique_ptr<Conn> conn_;
   std::atomic<bool> connected_{false};
