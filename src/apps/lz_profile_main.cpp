@@ -23,8 +23,8 @@
 
 #include "lz/core/error.hpp"
 #include "lz/pipeline/critical_path.hpp"
-#include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
 #include "lz/pipeline/sequential_baseline.hpp"
 #include "lz/pipeline/trace_recorder.hpp"

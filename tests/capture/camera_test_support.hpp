@@ -7,6 +7,7 @@
 #include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -57,6 +58,9 @@ class FakeCameraProcess {
       // sanitizer abort, a ctest timeout): no fake camera is left running for the next test.
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(127);
+      // A real camera does not share the host's cores: raise the fake one above the graph (as root),
+      // so that a loaded machine delays the pipeline, not the camera's frames.
+      ::setpriority(PRIO_PROCESS, 0, -10);
       const int devnull = ::open("/dev/null", O_WRONLY);
       if (devnull >= 0) {
         ::dup2(devnull, 1);
