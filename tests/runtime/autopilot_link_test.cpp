@@ -332,7 +332,10 @@ TEST(AutopilotLink, TimesyncMapsTheAutopilotsOwnClockToCaptureTime) {
     land += d.decision == Decision::Land;
     no_attitude += d.reason.find("no attitude") != std::string::npos;
   }
-  EXPECT_GT(land, 20u) << s;
+  // Most decisions land once synced (without the mapping none would). A count would measure the
+  // machine: under TSan on a slow machine the run made 30 decisions, 20 of them LAND (stop 22).
+  EXPECT_GT(land, 0u) << s;
+  EXPECT_GE(2 * land, live.run.decisions.size()) << s;
   EXPECT_LE(no_attitude, 2u) << "the attitude is found once synced (frames before the sync are ABORT autopilot)";
   std::printf("offset %.3f ms; %zu LAND of %zu decisions, %zu without attitude\n", offset_ms, land,
               live.run.decisions.size(), no_attitude);
