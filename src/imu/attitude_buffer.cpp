@@ -58,16 +58,29 @@ int64_t AttitudeBuffer::newestTimeNs() const {
 }
 
 std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t tolerance_ns, int64_t max_gap_ns) const {
+  Miss unused;
+  return at(t_ns, tolerance_ns, max_gap_ns, unused);
+}
+
+std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t tolerance_ns, int64_t max_gap_ns,
+                                                     Miss& why) const {
   const uint64_t cap = slots_.size();
   for (;;) {
+    why = Miss{};
     const uint64_t n = count_.load(std::memory_order_acquire);
     const uint64_t first = first_.load(std::memory_order_acquire);
-    if (n == 0 || n <= first) return std::nullopt;
+    if (n == 0 || n <= first) {
+      why.kind = Miss::Kind::Empty;
+      return std::nullopt;
+    }
     int64_t t_new;
     Eigen::Quaterniond q_new;
     if (!read(n - 1, t_new, q_new)) continue;  // lapped meanwhile
+    why.newest_ns = t_new;
     if (t_ns >= t_new) {
       if (t_ns - t_new <= tolerance_ns) return q_new;
+      why.kind = Miss::Kind::TooNew;
+      why.before_ns = t_new;
       return std::nullopt;
     }
     // Binary search for the first sample newer than t_ns in [oldest, n - 1] (sample n - 1 is).
@@ -77,22 +90,33 @@ std::optional<Eigen::Quaterniond> AttitudeBuffer::at(int64_t t_ns, int64_t toler
     uint64_t lo = oldest, hi = n - 1;
     int64_t t_k;
     Eigen::Quaterniond q_k;
+    int64_t t_hi = t_new;  // time of sample hi
     while (lo < hi) {
       const uint64_t mid = lo + (hi - lo) / 2;
       if (read(mid, t_k, q_k) && t_k > t_ns) {
         hi = mid;
+        t_hi = t_k;
       } else {
         lo = mid + 1;
       }
     }
-    if (lo == oldest) return std::nullopt;  // older than the oldest stored sample
+    if (lo == oldest) {  // older than the oldest stored sample (the earliest one read newer than t)
+      why.kind = Miss::Kind::TooOld;
+      why.after_ns = t_hi;
+      return std::nullopt;
+    }
     const uint64_t k0 = lo - 1;
     int64_t t0, t1;
     Eigen::Quaterniond q0, q1;
     // The writer may have lapped the search: re-read both ends and retry if they no longer bracket.
     if (!read(k0, t0, q0) || !read(k0 + 1, t1, q1) || !(t0 <= t_ns && t_ns < t1)) continue;
     if (t_ns == t0) return q0.normalized();
-    if (t1 - t0 > max_gap_ns) return std::nullopt;  // an IMU dropout: nothing recent vouches for t
+    if (t1 - t0 > max_gap_ns) {  // an IMU dropout: nothing recent vouches for t
+      why.kind = Miss::Kind::Gap;
+      why.before_ns = t0;
+      why.after_ns = t1;
+      return std::nullopt;
+    }
     const double alpha = static_cast<double>(t_ns - t0) / static_cast<double>(t1 - t0);
     return q0.slerp(alpha, q1).normalized();
   }

@@ -151,13 +151,30 @@ void StereoGraph::warmUp() {
   }
 }
 
-std::string StereoGraph::noAttitudeReason(int64_t t_sensor_ns) const {
+std::string StereoGraph::noAttitudeReason(int64_t t_sensor_ns, const imu::AttitudeBuffer::Miss& why) const {
+  using Kind = imu::AttitudeBuffer::Miss::Kind;
   const auto st = static_cast<ImuState>(imu_state_.load(std::memory_order_relaxed));
   if (st == ImuState::NonFinite) return "imu: no attitude (IMU samples not finite: NaN or Inf)";
   if (st == ImuState::NotIncreasing) return "imu: no attitude (IMU timestamps not increasing)";
+  const auto ms = [](int64_t ns) { return static_cast<double>(ns) * 1e-6; };
+  switch (why.kind) {
+    case Kind::TooNew:
+      return fmt::format("imu: no attitude (no IMU sample for {:.0f} ms)", ms(t_sensor_ns - why.before_ns));
+    case Kind::TooOld:
+      return fmt::format("imu: no attitude (the IMU's time is {:.0f} ms ahead of the frame's)",
+                         ms(why.newest_ns - t_sensor_ns));
+    case Kind::Gap:
+      return fmt::format("imu: no attitude (a {:.0f} ms gap in the IMU stream at the frame's time, over the {:.0f} ms "
+                         "allowed)",
+                         ms(why.after_ns - why.before_ns), cfg_.imu.attitude_tolerance_ms);
+    case Kind::Empty:
+    case Kind::None:
+      break;
+  }
+  // Empty: none yet, or forgotten after the IMU clock went backwards.
   const int64_t last = imu_last_t_ns_.load(std::memory_order_relaxed);
   if (last == std::numeric_limits<int64_t>::min()) return "imu: no attitude (no IMU sample yet)";
-  const double dt_ms = static_cast<double>(t_sensor_ns - last) * 1e-6;
+  const double dt_ms = ms(t_sensor_ns - last);
   if (dt_ms < 0) return fmt::format("imu: no attitude (the IMU's time is {:.0f} ms ahead of the frame's)", -dt_ms);
   return fmt::format("imu: no attitude (no IMU sample for {:.0f} ms)", dt_ms);
 }
@@ -259,9 +276,10 @@ void StereoGraph::build() {
         // A coarse-only frame runs even when late: it is the one that learns the height (cheap).
         runStage(stage_fault_, mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Cloud, m, [&](CloudMsg& out) {
           const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
-          const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol);
+          imu::AttitudeBuffer::Miss why;
+          const auto q = attitude_.at(in.hdr.t_sensor_ns, tol, tol, why);
           if (!q) {  // no attitude: the decision will be UNKNOWN, saying why
-            out.attitude_why = noAttitudeReason(in.hdr.t_sensor_ns);
+            out.attitude_why = noAttitudeReason(in.hdr.t_sensor_ns, why);
             return;
           }
           out.attitude_ok = true;

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
@@ -327,18 +328,28 @@ TEST(AutopilotLink, TimesyncMapsTheAutopilotsOwnClockToCaptureTime) {
   ASSERT_NE(at, std::string::npos) << s;
   const double offset_ms = std::stod(s.substr(at + 24));
   EXPECT_NEAR(offset_ms, -1e6, 5.0) << "autopilot clock minus ours: -1000 s, within the loopback round trip";
+  // Without the mapping every frame would find the IMU's time 1000 s away and none would land.
+  // With it, attitudes are found: some LAND, and a frame without attitude names a gap the size of
+  // a loaded machine's hiccup, never the clock offset. How many LAND measures the machine (deadline
+  // ABORTs, gaps in the IMU stream): under ASan beside other tests, 8 of 30 decisions, and 5 of 58
+  // were "no attitude" for gaps of 16-76 ms.
   size_t land = 0, no_attitude = 0;
   for (const auto& d : live.run.decisions) {
     land += d.decision == Decision::Land;
-    no_attitude += d.reason.find("no attitude") != std::string::npos;
+    if (d.reason.find("no attitude") == std::string::npos) continue;
+    ++no_attitude;
+    std::smatch m;  // "no IMU sample yet" has no figure
+    if (std::regex_search(d.reason, m, std::regex("(\\d+) ms"))) {
+      EXPECT_LT(std::stod(m[1]), 1000.0) << "the IMU's clock is mapped: " << d.reason;
+    }
   }
-  // Most decisions land once synced (without the mapping none would). A count would measure the
-  // machine: under TSan on a slow machine the run made 30 decisions, 20 of them LAND (stop 22).
   EXPECT_GT(land, 0u) << s;
-  EXPECT_GE(2 * land, live.run.decisions.size()) << s;
-  EXPECT_LE(no_attitude, 2u) << "the attitude is found once synced (frames before the sync are ABORT autopilot)";
+  EXPECT_LT(no_attitude, land) << "most frames find their attitude once synced";
   std::printf("offset %.3f ms; %zu LAND of %zu decisions, %zu without attitude\n", offset_ms, land,
               live.run.decisions.size(), no_attitude);
+  std::map<std::string, int> reasons;  // for the log: what the other decisions were
+  for (const auto& d : live.run.decisions) ++reasons[std::string(lz::toString(d.decision)) + " " + d.reason];
+  for (const auto& [r, n] : reasons) std::printf("  %3d  %s\n", n, r.c_str());
 }
 
 }  // namespace

@@ -128,7 +128,8 @@ TEST(Faults, ImuStreamThatStopsIsUnknownNoAttitude) {
 
 TEST(Faults, ImuTimeJumpIsUnknownAndTheClockResetRecovers) {
   const auto r = runWith({"faults.imu=jump", "faults.imu_jump_s=2"});
-  expectFaultHandled(r, "imu: no attitude");
+  // The frames in the window fall between the last sample on time and the first one 2 s ahead.
+  expectFaultHandled(r, "ms gap in the IMU stream at the frame's time");
   EXPECT_GT(r.imu_time_jumps, 0u);
   EXPECT_GT(r.imu_clock_resets, 0u) << "back on time after the window: the attitude restarts";
 }

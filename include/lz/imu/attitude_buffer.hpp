@@ -28,6 +28,17 @@ class AttitudeBuffer {
   /// around t further apart than max_gap_ns: an IMU dropout): nullopt.
   std::optional<Eigen::Quaterniond> at(int64_t t_ns, int64_t tolerance_ns,
                                        int64_t max_gap_ns = std::numeric_limits<int64_t>::max()) const;
+  /// Why at() returned nullopt, with the stored sample times around t that decided it.
+  struct Miss {
+    enum class Kind { None, Empty, TooNew, TooOld, Gap };
+    Kind kind = Kind::None;
+    int64_t before_ns = 0;  ///< TooNew: the newest sample; Gap: the sample before t
+    int64_t after_ns = 0;   ///< TooOld: the oldest stored sample; Gap: the sample after t
+    int64_t newest_ns = 0;  ///< the newest sample (0 if Empty)
+  };
+  /// As at(); on nullopt `why` says which case (on success its kind is None). Same snapshot, so
+  /// the reason matches the answer even while the writer runs.
+  std::optional<Eigen::Quaterniond> at(int64_t t_ns, int64_t tolerance_ns, int64_t max_gap_ns, Miss& why) const;
   int64_t newestTimeNs() const;   ///< 0 if empty
   /// Writer only. Forgets every stored sample (a clock that went backwards); the next push starts
   /// a new timeline. Readers see an empty buffer until then.

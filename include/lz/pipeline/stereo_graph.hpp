@@ -101,8 +101,9 @@ class StereoGraph {
   static constexpr int64_t kHeightMaxAgeNs = 500'000'000;
   /// The last footprint height if measured within kHeightMaxAgeNs of t_sensor_ns, else NaN.
   double heightAt(int64_t t_sensor_ns) const;
-  /// The reason for a frame without attitude, from the IMU node's last sample.
-  std::string noAttitudeReason(int64_t t_sensor_ns) const;
+  /// The reason for a frame without attitude: the IMU node's state (rejected samples), else the
+  /// buffer's miss (none kept that new, older than kept, a gap around the frame, empty).
+  std::string noAttitudeReason(int64_t t_sensor_ns, const imu::AttitudeBuffer::Miss& why) const;
   enum class ImuState : int { Ok = 0, NonFinite, NotIncreasing };
   std::atomic<int> imu_state_{0};  // ImuState of the last sample (imu node writes)
   std::atomic<int64_t> imu_last_t_ns_{std::numeric_limits<int64_t>::min()};  // last accepted sample's time
