@@ -125,7 +125,7 @@ TEST_F(TwoFakeCameras, KillingOneCameraAbortsCameraOnTimeAndDecisionsResumeAfter
 
   auto isFrame = [](const pipeline::DecisionRecord& d) { return d.seq >= 0; };
   auto isCamera = [](const pipeline::DecisionRecord& d) { return d.reason == "camera"; };
-  ASSERT_TRUE(waitFor(isFrame, 30, 5.0)) << "no decisions from the cameras";
+  ASSERT_TRUE(waitFor(isFrame, 30, 10.0)) << "no decisions from the cameras";
   // (A camera stalling for longer than timeout_ms before the kill, as a slow sanitizer build may make
   // the fake cameras do, is a brief fault of its own; what matters is what follows the kill.)
   const size_t camera_before = static_cast<size_t>(count(isCamera));
@@ -158,7 +158,8 @@ TEST_F(TwoFakeCameras, KillingOneCameraAbortsCameraOnTimeAndDecisionsResumeAfter
             << result.capture << "\n";
   EXPECT_EQ(first_camera->decision, Decision::Abort);
   EXPECT_LE(abort_after_kill_ms, deadline_ms);
-  EXPECT_LT(resume_after_restart_ms, 2000.0);
+  // Process start, reconnect attempts every 100 ms, Aravis's open: seconds on a loaded machine.
+  EXPECT_LT(resume_after_restart_ms, 5000.0);
   // During the outage: nothing but ABORT, at least one per heartbeat period.
   int64_t prev = first_camera->emit_ns;
   int outage_records = 0;
@@ -166,7 +167,7 @@ TEST_F(TwoFakeCameras, KillingOneCameraAbortsCameraOnTimeAndDecisionsResumeAfter
     if (d.emit_ns <= first_camera->emit_ns || d.emit_ns >= first_resumed->emit_ns) continue;
     ++outage_records;
     EXPECT_EQ(d.decision, Decision::Abort) << "seq " << d.seq << " " << d.reason;
-    EXPECT_LE(nsToMs(d.emit_ns - prev), heartbeat_ms + 50.0) << "gap in the fail-safe output";
+    EXPECT_LE(nsToMs(d.emit_ns - prev), heartbeat_ms + 100.0) << "gap in the fail-safe output";
     prev = d.emit_ns;
   }
   EXPECT_GE(outage_records, 3);

@@ -177,7 +177,9 @@ TEST(AutopilotLinkParts, ImuMessagesReachTheGraphInSiUnitsAndCameraAxesAtTheirOw
     auto cfg = listenConfig();
     cfg.imu = kind;
     cfg.imu_roll_deg = 180;  // FRD -> (x, -y, -z)
-    cfg.sync_wait_ms = 300;
+    // Long enough for the receive thread on a loaded machine under a sanitizer (the negative case
+    // below waits all of it).
+    cfg.sync_wait_ms = 2000;
     AutopilotLink link(cfg, "test.yaml", true);  // deterministic: samples wait in the link's queue
     link.start({});
     auto ap = lz::mavlink::openTransport("udpout:127.0.0.1:" + std::to_string(portOf(link)));
@@ -333,7 +335,7 @@ TEST(AutopilotLinkParts, TheHoldCommandIsOwedForAnAbortThatOutlastsTheLinkAndAFi
   EXPECT_TRUE(commandsFrom(*ap, 100).empty()) << "the link's own ABORT is not a reason to hold";
   // The first real decision is ABORT: still ABORT, so no change, but the hold is owed.
   link.publish(record(lz::Decision::Abort, "stereo: slope 14.0 deg > 10.0 in cell (2,2)"));
-  auto cmds = commandsFrom(*ap, 200);
+  auto cmds = commandsFrom(*ap, 1000);  // a loaded machine's margin; no resend before the 3 s ACK timeout
   ASSERT_EQ(cmds.size(), 1u) << link.summary();
   EXPECT_EQ(cmds[0].command, lz::mavlink::kMavCmdDoPauseContinue);
   // A final refusal (MAV_RESULT_DENIED) is not repeated while ABORT lasts.

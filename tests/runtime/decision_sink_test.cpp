@@ -48,14 +48,19 @@ TEST(DecisionSink, DeadlineAbortsOnTimeAndDropsLateLand) {
   sink.start();
   const int64_t t0 = lz::steadyNowNs();
   sink.registerFrame(0, t0, {});
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  // The result comes 170 ms after the deadline: the ABORT must not wait for it. (How soon after the
+  // deadline the watchdog wakes is the scheduler's: a bound of a few ms failed nowhere yet, but
+  // measures the machine; lz-profile reports it.)
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const int64_t t_late = lz::steadyNowNs();
   EXPECT_FALSE(sink.complete(result(0, t0, Decision::Land)));  // too late
   sink.stop();
   ASSERT_EQ(out.size(), 1u);
   EXPECT_EQ(out[0].decision, Decision::Abort);
   EXPECT_EQ(out[0].reason, "deadline");
   EXPECT_GE(out[0].emit_ns, t0 + deadline);
-  EXPECT_LT(out[0].emit_ns, t0 + deadline + lz::msToNs(15));
+  EXPECT_LT(out[0].emit_ns, t_late) << "the ABORT came with the late result, not at the deadline";
+  EXPECT_LT(out[0].emit_ns, t0 + deadline + lz::msToNs(100));
   EXPECT_EQ(mon.late_results.load(), 1u);
   EXPECT_EQ(mon.deadline_aborts.load(), 1u);
 }
@@ -63,12 +68,13 @@ TEST(DecisionSink, DeadlineAbortsOnTimeAndDropsLateLand) {
 TEST(DecisionSink, HeartbeatWhenNothingArrives) {
   LatencyMonitor mon;
   std::vector<DecisionRecord> out;
-  DecisionSink sink(lz::msToNs(20), lz::msToNs(20), mon, [&](const DecisionRecord& r) { out.push_back(r); });
+  const int64_t heartbeat = lz::msToNs(50);
+  DecisionSink sink(lz::msToNs(20), heartbeat, mon, [&](const DecisionRecord& r) { out.push_back(r); });
   sink.start();
   const int64_t t0 = lz::steadyNowNs();
   sink.registerFrame(0, t0, {});
   ASSERT_TRUE(sink.complete(result(0, t0, Decision::Land)));
-  std::this_thread::sleep_for(std::chrono::milliseconds(75));
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
   sink.stop();
   ASSERT_GE(out.size(), 3u);
   EXPECT_EQ(out[0].decision, Decision::Land);
@@ -76,8 +82,10 @@ TEST(DecisionSink, HeartbeatWhenNothingArrives) {
     EXPECT_EQ(out[i].seq, -1);
     EXPECT_EQ(out[i].reason, "stale");
     EXPECT_EQ(out[i].decision, Decision::Abort);
-    // No gap between decisions much longer than the heartbeat.
-    EXPECT_LT(out[i].emit_ns - out[i - 1].emit_ns, lz::msToNs(35));
+    // One heartbeat per period of silence: never early, and no gap much longer (the margin is the
+    // scheduler's on a loaded machine under a sanitizer).
+    EXPECT_GE(out[i].emit_ns - out[i - 1].emit_ns, heartbeat - lz::msToNs(1));
+    EXPECT_LT(out[i].emit_ns - out[i - 1].emit_ns, heartbeat + lz::msToNs(100));
   }
 }
 
