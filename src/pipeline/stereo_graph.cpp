@@ -157,12 +157,18 @@ std::string StereoGraph::noAttitudeReason(int64_t t_sensor_ns, const imu::Attitu
   if (st == ImuState::NonFinite) return "imu: no attitude (IMU samples not finite: NaN or Inf)";
   if (st == ImuState::NotIncreasing) return "imu: no attitude (IMU timestamps not increasing)";
   const auto ms = [](int64_t ns) { return static_cast<double>(ns) * 1e-6; };
+  // The frame is newer than the newest sample (by a positive ns) or older (by a negative one).
+  const auto since = [&](int64_t frame_minus_sample_ns) {
+    if (frame_minus_sample_ns < 0) {
+      return fmt::format("imu: no attitude (the IMU's time is {:.0f} ms ahead of the frame's)", ms(-frame_minus_sample_ns));
+    }
+    return fmt::format("imu: no attitude (no IMU sample for {:.0f} ms)", ms(frame_minus_sample_ns));
+  };
   switch (why.kind) {
     case Kind::TooNew:
-      return fmt::format("imu: no attitude (no IMU sample for {:.0f} ms)", ms(t_sensor_ns - why.before_ns));
+      return since(t_sensor_ns - why.before_ns);
     case Kind::TooOld:
-      return fmt::format("imu: no attitude (the IMU's time is {:.0f} ms ahead of the frame's)",
-                         ms(why.newest_ns - t_sensor_ns));
+      return since(t_sensor_ns - why.newest_ns);
     case Kind::Gap:
       return fmt::format("imu: no attitude (a {:.0f} ms gap in the IMU stream at the frame's time, over the {:.0f} ms "
                          "allowed)",
@@ -174,9 +180,7 @@ std::string StereoGraph::noAttitudeReason(int64_t t_sensor_ns, const imu::Attitu
   // Empty: none yet, or forgotten after the IMU clock went backwards.
   const int64_t last = imu_last_t_ns_.load(std::memory_order_relaxed);
   if (last == std::numeric_limits<int64_t>::min()) return "imu: no attitude (no IMU sample yet)";
-  const double dt_ms = ms(t_sensor_ns - last);
-  if (dt_ms < 0) return fmt::format("imu: no attitude (the IMU's time is {:.0f} ms ahead of the frame's)", -dt_ms);
-  return fmt::format("imu: no attitude (no IMU sample for {:.0f} ms)", dt_ms);
+  return since(t_sensor_ns - last);
 }
 
 double StereoGraph::heightAt(int64_t t_sensor_ns) const {

@@ -351,12 +351,13 @@ TEST(AutopilotLink, TimesyncMapsTheAutopilotsOwnClockToCaptureTime) {
   // ABORTs, gaps in the IMU stream): under ASan beside other tests, 8 of 30 decisions, and 5 of 58
   // were "no attitude" for gaps of 16-76 ms.
   size_t land = 0, no_attitude = 0;
+  const std::regex figure_ms("(\\d+) ms");
   for (const auto& d : live.run.decisions) {
     land += d.decision == Decision::Land;
     if (d.reason.find("no attitude") == std::string::npos) continue;
     ++no_attitude;
     std::smatch m;  // "no IMU sample yet" has no figure
-    if (std::regex_search(d.reason, m, std::regex("(\\d+) ms"))) {
+    if (std::regex_search(d.reason, m, figure_ms)) {
       EXPECT_LT(std::stod(m[1]), 1000.0) << "the IMU's clock is mapped: " << d.reason;
     }
   }

@@ -49,8 +49,7 @@ TEST(DecisionSink, DeadlineAbortsOnTimeAndDropsLateLand) {
   const int64_t t0 = lz::steadyNowNs();
   sink.registerFrame(0, t0, {});
   // The result comes 170 ms after the deadline: the ABORT must not wait for it. (How soon after the
-  // deadline the watchdog wakes is the scheduler's: a bound of a few ms failed nowhere yet, but
-  // measures the machine; lz-profile reports it.)
+  // deadline the watchdog wakes is the scheduler's, so that bound is loose.)
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const int64_t t_late = lz::steadyNowNs();
   EXPECT_FALSE(sink.complete(result(0, t0, Decision::Land)));  // too late

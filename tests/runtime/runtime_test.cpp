@@ -46,7 +46,7 @@ TEST(Runtime, InjectedDelayGivesDeadlineAbortsOnTime) {
   // Every frame offered is decided or superseded; the late results were dropped.
   EXPECT_EQ(frames + run.dropped, run.offered);
   EXPECT_GT(run.late, 0u);
-  EXPECT_GT(frames, 10u) << "most of the 60 are decided, not superseded (how many is the machine's)";
+  EXPECT_GT(frames, 10u) << "frames are decided, not all superseded (how many is the machine's)";
   std::printf("%zu frames, all ABORT deadline; %lu late results dropped, %lu superseded\n", frames,
               static_cast<unsigned long>(run.late), static_cast<unsigned long>(run.dropped));
 }

@@ -33,7 +33,7 @@ class AttitudeBuffer {
     enum class Kind { None, Empty, TooNew, TooOld, Gap };
     Kind kind = Kind::None;
     int64_t before_ns = 0;  ///< TooNew: the newest sample; Gap: the sample before t
-    int64_t after_ns = 0;   ///< TooOld: the oldest stored sample; Gap: the sample after t
+    int64_t after_ns = 0;   ///< TooOld: the oldest stored sample when searched; Gap: the sample after t
     int64_t newest_ns = 0;  ///< the newest sample (0 if Empty)
   };
   /// As at(); on nullopt `why` says which case (on success its kind is None). Same snapshot, so
