@@ -1,6 +1,7 @@
 // lz-profile: runs the real graph at a given input rate and reports where the time goes.
-//  1. "alone" pass: deterministic mode (one thread, one frame at a time): each stage's latency with
-//     nothing else running. From it: the critical path (the longest chain of stage latencies from
+//  1. "alone" pass: deterministic mode (one node at a time, one frame at a time; a node's OpenCV
+//     loops still use every core, lz/core/parallel_for.hpp): each stage's latency with nothing else
+//     running. From it: the critical path (the longest chain of stage latencies from
 //     capture to decision), of the means and frame by frame.
 //  1b. CPU passes, before and after the live pass: deterministic with OpenCV on one thread, so the
 //     process's CPU per frame is the stages' CPU summed; the throughput bound is cores / their mean.
@@ -63,10 +64,10 @@ double meanMs(const LatencyMonitor& m, Stage s) { return m.stage(s).count > 0 ? 
 int main(int argc, char** argv) {
   CLI::App app{
       "lz-profile: per-node latency, throughput and the limits this machine allows, for a graph file.\n"
-      "Runs the graph alone (one thread, one frame at a time: each stage's own latency), with OpenCV on\n"
-      "one thread before and after the live run (the CPU per frame), live at --rate, and as a plain\n"
-      "sequential loop. Prints\n"
-      "the critical path and the throughput bound next to what the live run reached."};
+      "Runs the graph alone (one node and one frame at a time, a node's OpenCV loops on every core: each\n"
+      "stage's own latency), with OpenCV on one thread before and after the live run (the CPU per frame),\n"
+      "live at --rate, and as a plain sequential loop. Prints the critical path and the throughput bound\n"
+      "next to what the live run reached."};
   std::string graph_file, trace_path, alone_trace_path;
   std::vector<std::string> sets;
   int frames = 120;
@@ -105,7 +106,7 @@ int main(int argc, char** argv) {
     lz::pipeline::PipelineRunner alone(alone_cfg);
     lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
     alone.monitor().setTrace(&alone_trace);
-    std::cerr << "lz-profile: alone pass (" << frames << " frames, one thread)..." << std::endl;
+    std::cerr << "lz-profile: alone pass (" << frames << " frames, one node at a time)..." << std::endl;
     const Pass alone_pass = runPass(alone_cfg, alone);
     const LatencyMonitor& a = alone.monitor();
     lz::pipeline::StageMs mean_ms{};
