@@ -23,6 +23,7 @@
 #include "lz/core/error.hpp"
 #include "lz/io/disparity_io.hpp"
 #include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/matcher_eval.hpp"
 #include "lz/stereo/rectifier.hpp"
@@ -279,6 +280,8 @@ int runTable(const TableOptions& o) {
   if (o.region != "visible" && o.region != "all") throw InputError("command line", "--region", "visible or all");
   pipeline::GraphConfig cfg = o.graph.empty() ? pipeline::parseGraphConfig("{}", "(built-in)", o.sets)
                                               : pipeline::loadGraphConfig(o.graph, o.sets);
+  // The graph's runtime.opencv_parallel, as lz-pipeline: before any OpenCV call.
+  pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
 
   std::vector<SceneRow> rows;
   for (const SceneSpec& spec : scenes) {

@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "lz/core/error.hpp"
+#include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/trial_campaign.hpp"
 #include "lz_eval_commands.hpp"
 
@@ -55,6 +57,12 @@ int runTrials(const TrialsOptions& o) {
   c.trials = o.trials;
   c.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   c.rules.unknown_hold_frames = o.unknown_hold_frames;
+  // The graph's runtime.opencv_parallel, as lz-pipeline and lz-profile: installed before any OpenCV
+  // call and before the campaign's threads start (setParallelForBackend is not thread-safe).
+  const pipeline::GraphConfig graph =
+      o.graph.empty() ? pipeline::parseGraphConfig("{}", "(built-in)", o.sets) : pipeline::loadGraphConfig(o.graph, o.sets);
+  pipeline::useOpenCvParallelBackend(graph.runtime.opencv_parallel);
+  std::cerr << "lz-eval trials: OpenCV's parallel loops: " << graph.runtime.opencv_parallel << " (runtime.opencv_parallel)\n";
 
   const bool tty = ::isatty(STDERR_FILENO) == 1;
   const auto progress = [&](size_t done, size_t total, const pipeline::TrialRun& run) {

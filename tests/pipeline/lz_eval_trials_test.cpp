@@ -55,11 +55,13 @@ const std::string kSmokeSets =
     " --set sim.rig.width=640 --set sim.rig.height=360 --set sim.rig.focal_px=350"
     " --set sim.trajectory.start_alt_m=1.6";
 
-std::string trialsCommand(const std::string& out, int jobs) {
+std::string trialsCommand(const std::string& out, int jobs, const std::string& extra = "") {
   return binary("lz-eval") + " trials --rows ground,box --trials 2 --jobs " + std::to_string(jobs) + " --out " + out +
-         kSmokeSets;
+         kSmokeSets + extra;
 }
 
+// The second campaign also runs OpenCV's loops in OpenCV's own arena (runtime.opencv_parallel, which
+// lz-eval takes from the graph as lz-pipeline does): neither the jobs nor the backend may change a result.
 TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
   TempDir tmp("lz_eval_trials");
   const auto a = tmp.path / "jobs1", b = tmp.path / "jobs2";
@@ -67,7 +69,9 @@ TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
   ASSERT_EQ(runCommand(trialsCommand(a.string(), 1), out), 0) << out;
   EXPECT_NE(out.find("lz-eval trials: 4/4"), std::string::npos) << "a line per finished trial off a terminal:\n" << out;
   EXPECT_NE(out.find("false LANDs: fused 0"), std::string::npos) << out;
-  ASSERT_EQ(runCommand(trialsCommand(b.string(), 2), out), 0) << out;
+  EXPECT_NE(out.find("OpenCV's parallel loops: arena"), std::string::npos) << out;
+  ASSERT_EQ(runCommand(trialsCommand(b.string(), 2, " --set runtime.opencv_parallel=opencv"), out), 0) << out;
+  EXPECT_NE(out.find("OpenCV's parallel loops: opencv"), std::string::npos) << out;
 
   // Report: one table per mode in the paper's layout, the summary, the pictures referenced.
   const std::string md = readFile(a / "report.md");
@@ -87,7 +91,7 @@ TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
   const auto rows = lines(csv_a);
   ASSERT_EQ(rows.size(), 1u + 2 * 2 * 3) << csv_a;
   EXPECT_EQ(rows[0], "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,reason");
-  EXPECT_EQ(csv_a, csv_b) << "results depend on --jobs";
+  EXPECT_EQ(csv_a, csv_b) << "results depend on --jobs or the OpenCV backend";
   // Flat ground lands, the box under the drone stops it (stereo sees it; fused must not land).
   for (const auto& l : rows) {
     const bool fused = l.find(",fused,") != std::string::npos, stereo = l.find(",stereo,") != std::string::npos;
@@ -107,7 +111,7 @@ TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
     const size_t from = m.find("## Fused"), wall = m.find(" descents, wall time"), per_row = m.find("## Per row");
     return m.substr(from, wall - from) + m.substr(per_row);
   };
-  EXPECT_EQ(tables(md), tables(md_b)) << "report depends on --jobs";
+  EXPECT_EQ(tables(md), tables(md_b)) << "report depends on --jobs or the OpenCV backend";
 }
 
 // The CI smoke version: every row, two trials each, at half resolution on a shorter descent.
