@@ -278,8 +278,7 @@ int runTable(const TableOptions& o) {
   }
   if (o.format != "md" && o.format != "csv") throw InputError("command line", "--format", "md or csv");
   if (o.region != "visible" && o.region != "all") throw InputError("command line", "--region", "visible or all");
-  pipeline::GraphConfig cfg = o.graph.empty() ? pipeline::parseGraphConfig("{}", "(built-in)", o.sets)
-                                              : pipeline::loadGraphConfig(o.graph, o.sets);
+  pipeline::GraphConfig cfg = pipeline::loadGraphConfigOrBuiltIn(o.graph, o.sets);
   // The graph's runtime.opencv_parallel, as lz-pipeline: before any OpenCV call.
   pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
 

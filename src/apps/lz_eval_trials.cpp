@@ -59,8 +59,7 @@ int runTrials(const TrialsOptions& o) {
   c.rules.unknown_hold_frames = o.unknown_hold_frames;
   // The graph's runtime.opencv_parallel, as lz-pipeline and lz-profile: installed before any OpenCV
   // call and before the campaign's threads start (setParallelForBackend is not thread-safe).
-  const pipeline::GraphConfig graph =
-      o.graph.empty() ? pipeline::parseGraphConfig("{}", "(built-in)", o.sets) : pipeline::loadGraphConfig(o.graph, o.sets);
+  const pipeline::GraphConfig graph = pipeline::loadGraphConfigOrBuiltIn(o.graph, o.sets);
   pipeline::useOpenCvParallelBackend(graph.runtime.opencv_parallel);
   std::cerr << "lz-eval trials: OpenCV's parallel loops: " << graph.runtime.opencv_parallel << " (runtime.opencv_parallel)\n";
 

@@ -76,9 +76,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    lz::pipeline::GraphConfig cfg = graph_file.empty()
-                                        ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
-                                        : lz::pipeline::loadGraphConfig(graph_file, sets);
+    lz::pipeline::GraphConfig cfg = lz::pipeline::loadGraphConfigOrBuiltIn(graph_file, sets);
     if (frames > 0) cfg.source.max_frames = frames;
     if (!overlay_dir.empty()) cfg.outputs.overlay_dir = overlay_dir;
     if (!flight_log.empty()) cfg.outputs.flight_log = flight_log;

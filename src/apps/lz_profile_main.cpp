@@ -86,8 +86,7 @@ int main(int argc, char** argv) {
   if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
 
   try {
-    lz::pipeline::GraphConfig cfg = graph_file.empty() ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
-                                                       : lz::pipeline::loadGraphConfig(graph_file, sets);
+    lz::pipeline::GraphConfig cfg = lz::pipeline::loadGraphConfigOrBuiltIn(graph_file, sets);
     cfg.source.max_frames = frames;
     if (cfg.source.type == "sim") cfg.sim.fps = rate_hz;
     if (threads > 0) cfg.runtime.threads = threads;

@@ -35,8 +35,7 @@ int main(int argc, char** argv) {
   app.footer("Exit codes: 0 ok; 2 bad input or config (the message names the file and the key); 1 internal error.");
   if (const int rc = lz::apps::parseCommandLine(app, argc, argv); rc >= 0) return rc;
   try {
-    const auto cfg = graph_file.empty() ? lz::pipeline::parseGraphConfig("{}", "(built-in)", sets)
-                                        : lz::pipeline::loadGraphConfig(graph_file, sets);
+    const auto cfg = lz::pipeline::loadGraphConfigOrBuiltIn(graph_file, sets);
     lz::sim::Simulator sim(cfg.sim);
     size_t n = sim.frameCount();
     if (frames > 0 && static_cast<size_t>(frames) < n) n = static_cast<size_t>(frames);

@@ -389,6 +389,10 @@ GraphConfig loadGraphConfig(const std::string& path, const std::vector<std::stri
   return parseGraphConfig(ss.str(), path, overrides);
 }
 
+GraphConfig loadGraphConfigOrBuiltIn(const std::string& path, const std::vector<std::string>& overrides) {
+  return path.empty() ? parseGraphConfig("{}", "(built-in)", overrides) : loadGraphConfig(path, overrides);
+}
+
 GraphConfig parseGraphConfig(const std::string& yaml_text, const std::string& file,
                              const std::vector<std::string>& overrides) {
   YAML::Node root = parseYaml(yaml_text, file);

@@ -104,10 +104,6 @@ const std::vector<std::string>& campaignDescentSets() {
 
 namespace {
 
-GraphConfig loadConfig(const std::string& graph_file, const std::vector<std::string>& sets) {
-  return graph_file.empty() ? parseGraphConfig("{}", "(built-in)", sets) : loadGraphConfig(graph_file, sets);
-}
-
 /// A uniform number in [0, 1) from (seed, k), the same on every platform.
 double seedUnit(uint64_t seed, uint64_t k) {
   return static_cast<double>(sim::splitmix64(sim::splitmix64(seed ^ 0x7121A15ULL) + k) >> 11) * (1.0 / 9007199254740992.0);
@@ -170,7 +166,7 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
   // there (the snapshot trial runs to the end: its plot shows the whole descent).
   if (!snapshot) sets.push_back("source.render_ahead=false");
   const auto t0 = std::chrono::steady_clock::now();
-  const GraphConfig cfg = loadConfig(o.graph_file, sets);
+  const GraphConfig cfg = loadGraphConfigOrBuiltIn(o.graph_file, sets);
   std::vector<DecisionRecord> decisions;
   auto rulesFor = [&](TrialMode m) {
     TrialRules rules = o.rules;
@@ -232,7 +228,7 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
   if (o.jobs < 1) throw InputError("command line", "--jobs", fmt::format("at least 1 (got {})", o.jobs));
   if (o.rows.empty()) throw InputError("command line", "--rows", "at least one row");
   // Validate the graph and the overrides once, up front (a bad key fails here, not in a worker).
-  const GraphConfig base = loadConfig(o.graph_file, trialSets(o, o.rows.front(), 1));
+  const GraphConfig base = loadGraphConfigOrBuiltIn(o.graph_file, trialSets(o, o.rows.front(), 1));
   if (base.source.type != "sim") {
     throw InputError(base.file.empty() ? "(built-in)" : base.file, "source.type",
                      "sim (the campaign runs simulated descents), got '" + base.source.type + "'");

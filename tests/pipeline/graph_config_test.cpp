@@ -91,6 +91,20 @@ TEST(GraphConfig, OverridesLayerOnTop) {
   EXPECT_THROW(graphFrom("{}", {"matcher.nope=1"}), lz::InputError);
 }
 
+TEST(GraphConfig, EmptyPathIsTheBuiltInDefaultNamedInErrors) {
+  const auto built_in = lz::pipeline::loadGraphConfigOrBuiltIn("", {"matcher.num_disparities=128"});
+  EXPECT_EQ(built_in.matcher.matcher.num_disparities, 128);
+  EXPECT_EQ(built_in.sim.scene.type, lz::pipeline::parseGraphConfig("{}", "(built-in)").sim.scene.type);
+  const std::string file = std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-720p-64.yaml";
+  EXPECT_EQ(lz::pipeline::loadGraphConfigOrBuiltIn(file, {}).matcher.matcher.num_disparities, 64);
+  try {
+    lz::pipeline::loadGraphConfigOrBuiltIn("", {"matcher.nope=1"});
+    ADD_FAILURE() << "an unknown key must throw";
+  } catch (const lz::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("(built-in)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(GraphConfig, UnknownKeyNamesFileAndKeyPath) {
   const std::string e = errorOf("matcher:\n  num_disparitys: 64\n");
   EXPECT_NE(e.find("test.yaml"), std::string::npos) << e;
