@@ -16,6 +16,7 @@
 #include "lz/core/error.hpp"
 #include "lz/pipeline/flight_recorder.hpp"
 #include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/heap_policy.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
 
@@ -94,6 +95,10 @@ int main(int argc, char** argv) {
     if (cfg.outputs.print_config) lz::pipeline::printGraphConfig(cfg, std::cerr);
     // Before any OpenCV call and any other thread (setParallelForBackend is not thread-safe).
     lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
+    // Before any other thread too (M_ARENA_MAX holds for arenas created later).
+    if (const auto heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory); !heap.applied) {
+      std::cerr << "lz: warning: runtime.memory '" << cfg.runtime.memory << "' not applied: " << heap.detail << std::endl;
+    }
 
     if (cfg.source.type == "sim") std::cerr << "lz: rendering the simulated descent ahead into memory..." << std::endl;
     auto source = lz::pipeline::makeSource(cfg);

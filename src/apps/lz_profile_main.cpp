@@ -25,6 +25,7 @@
 #include "lz/core/error.hpp"
 #include "lz/pipeline/critical_path.hpp"
 #include "lz/pipeline/graph_config.hpp"
+#include "lz/pipeline/heap_policy.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
 #include "lz/pipeline/sequential_baseline.hpp"
@@ -96,6 +97,8 @@ int main(int argc, char** argv) {
     lz::pipeline::finalizeGraphConfig(cfg);
     // Before any OpenCV call and any other thread (setParallelForBackend is not thread-safe).
     lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
+    // Before any other thread too (M_ARENA_MAX holds for arenas created later).
+    const lz::pipeline::HeapPolicyResult heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory);
     const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
 
     // 1. Alone.
@@ -161,9 +164,10 @@ int main(int argc, char** argv) {
     auto baseline_source = lz::pipeline::makeSource(alone_cfg);
     const lz::pipeline::BaselineResult base = lz::pipeline::runSequentialBaseline(cfg, *baseline_source);
 
-    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads, cues {}\n",
+    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads, cues {}, memory {} ({}{})\n",
                              graph_file.empty() ? "(built-in)" : graph_file, cfg.source.type, frames, rate_hz,
-                             cfg.runtime.threads, cfg.fusion.cues);
+                             cfg.runtime.threads, cfg.fusion.cues, cfg.runtime.memory, heap.applied ? "" : "not applied: ",
+                             heap.detail);
     std::cout << fmt::format("{:<11} {:>9} | {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6}   (ms; cpu = node thread)\n",
                              "node", "alone", "count", "p50", "p90", "p99", "max", "cpu/run", "max_q");
     for (int i = 0; i < LatencyMonitor::kStages; ++i) {

@@ -194,6 +194,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("max_pair_skew_ms", r.max_pair_skew_ms, 0, 10000, "left/right sensor times further apart => bad frame (ABORT)");
     c.choice("opencv_parallel", r.opencv_parallel, {"arena", "opencv"},
              "OpenCV's parallel loops: on the graph's threads, isolated (arena) or in OpenCV's own arena (opencv)");
+    c.choice("memory", r.memory, {"keep", "system"},
+             "malloc keeps what it touched, one arena for all threads (keep: no page faults in the loop) or glibc's defaults (system)");
   });
   b.section("mavlink", [&](ConfigBinder& c) {
     auto& m = g.mavlink;

@@ -1,0 +1,33 @@
+#pragma once
+// The process's malloc policy for the onboard loop (glibc).
+//
+// A page fault costs 8-9 us on the 2-vCPU VM this was tuned on (a first touch of fresh anonymous
+// memory), 10-20x a bare-metal one. glibc's defaults make the loop pay them again and again:
+//  - every thread gets its own malloc arena, so the memory the graph's warm-up touched on the main
+//    thread is not what the worker threads reuse: their first frames fault it in afresh (frame 0
+//    of a live run took 30.7 ms to match and 27.3 ms for the homography, against 5.9 and 2.2 later);
+//  - freed memory at the top of a heap is given back to the kernel (trimmed) and big blocks are
+//    mmapped and munmapped, so the next frame's buffers fault again.
+// "keep" sets, through mallopt: one arena for every thread (M_ARENA_MAX 1), no trimming
+// (M_TRIM_THRESHOLD -1), and blocks up to 32 MB from the heap, not mmap (M_MMAP_THRESHOLD). The
+// process then keeps the memory it has touched and reuses it: after the warm-up a frame hardly
+// faults. The price is that the heap does not shrink (a few tens of MB at 2208x1242), and one
+// arena lock for all threads (the graph makes a few dozen allocations a frame).
+// "system" leaves glibc's defaults.
+//
+// Process-wide and one-way: call it from main, before any other thread starts (M_ARENA_MAX only
+// holds for arenas created after it). lz-pipeline and lz-profile apply runtime.memory.
+#include <string>
+
+namespace lz::pipeline {
+
+struct HeapPolicyResult {
+  bool known = false;    ///< the name was "keep" or "system"
+  bool applied = false;  ///< every mallopt call took it ("system": nothing to apply, true)
+  std::string detail;    ///< what was set, or which setting the allocator refused (a sanitizer's, another libc)
+};
+
+/// Applies the policy named by runtime.memory ("keep" | "system").
+HeapPolicyResult useHeapPolicy(const std::string& name);
+
+}  // namespace lz::pipeline

@@ -1,0 +1,104 @@
+// runtime.memory "keep": memory the process has touched and freed is reused without page faults, by
+// the thread that freed it and by a thread started later (the graph's warm-up runs on the main
+// thread, its nodes on workers). glibc's defaults, in a child process, fault both in again.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <thread>
+
+#include "lz/pipeline/heap_policy.hpp"
+
+namespace {
+
+using lz::pipeline::useHeapPolicy;
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitizer = true;  // malloc is the sanitizer's: mallopt is refused or has no effect
+#else
+constexpr bool kSanitizer = false;
+#endif
+
+constexpr size_t kBytes = 24u << 20;  // over glibc's default mmap threshold (128 kB), under 32 MB
+constexpr long kPages = static_cast<long>(kBytes / 4096);
+
+long minorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
+
+// Faults taken while a fresh block of kBytes is allocated, written page by page and freed.
+long faultsOfOneBlock() {
+  const long before = minorFaults();
+  auto* p = static_cast<volatile char*>(std::malloc(kBytes));
+  if (!p) return -1;
+  for (size_t i = 0; i < kBytes; i += 4096) p[i] = 1;
+  const long after = minorFaults();
+  std::free(const_cast<char*>(p));
+  return after - before;
+}
+
+struct Faults {
+  long first = -1, again = -1, other_thread = -1;
+};
+
+Faults measure() {
+  Faults f;
+  f.first = faultsOfOneBlock();
+  f.again = faultsOfOneBlock();
+  std::thread t([&] { f.other_thread = faultsOfOneBlock(); });
+  t.join();
+  return f;
+}
+
+TEST(HeapPolicy, KeepReusesTouchedMemoryOnAnyThreadWithoutPageFaults) {
+  if (kSanitizer) GTEST_SKIP() << "under a sanitizer the allocator is the sanitizer's";
+  const auto r = useHeapPolicy("keep");
+  ASSERT_TRUE(r.known);
+  ASSERT_TRUE(r.applied) << r.detail;
+  const Faults f = measure();
+  std::printf("keep: %ld pages; faults first %ld, again %ld, on a new thread %ld\n", kPages, f.first, f.again,
+              f.other_thread);
+  EXPECT_GT(f.first, kPages / 2) << "the first touch must fault (else this test measures nothing)";
+  EXPECT_LT(f.again, kPages / 20) << "the freed block was given back to the kernel";
+  EXPECT_LT(f.other_thread, kPages / 20) << "a new thread did not reuse the freed block (its own arena?)";
+}
+
+TEST(HeapPolicy, SystemDefaultsFaultFreedMemoryInAgain) {
+  if (kSanitizer) GTEST_SKIP() << "under a sanitizer the allocator is the sanitizer's";
+  // In a child, so that nothing this process set before can leak in; it reports through its exit code.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const auto r = useHeapPolicy("system");
+    const Faults f = measure();
+    std::printf("system: %ld pages; faults first %ld, again %ld, on a new thread %ld\n", kPages, f.first, f.again,
+                f.other_thread);
+    std::fflush(stdout);
+    int code = 0;
+    if (!r.known || !r.applied) code |= 1;
+    if (f.first <= kPages / 2) code |= 2;
+    if (f.again <= kPages / 2) code |= 4;
+    if (f.other_thread <= kPages / 2) code |= 8;
+    _exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  const int code = WEXITSTATUS(status);
+  EXPECT_EQ(code & 1, 0) << "\"system\" must be known and applied";
+  EXPECT_EQ(code & 2, 0) << "the first touch must fault";
+  EXPECT_EQ(code & 4, 0) << "glibc's defaults were expected to unmap the freed block";
+  EXPECT_EQ(code & 8, 0) << "glibc's defaults were expected to give a new thread fresh memory";
+}
+
+TEST(HeapPolicy, UnknownNameIsRefusedAndChangesNothing) {
+  const auto r = useHeapPolicy("mlock");
+  EXPECT_FALSE(r.known);
+  EXPECT_FALSE(r.applied);
+}
+
+}  // namespace
