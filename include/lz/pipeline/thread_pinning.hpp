@@ -8,16 +8,23 @@
 // the two workers cannot share a vCPU: e2e p99 at 30 fps 18.7-19.4 ms against 20.6-20.9 unpinned.
 //
 // Slot i runs on the i-th CPU of the constructing thread's affinity mask (wrapping round when the
-// arena has more slots than CPUs), so `taskset` or a cpuset chooses the cores. A thread that leaves
-// the arena gets that whole mask back (TBB workers move between arenas). A CPU that refuses
-// the pin (a cpuset changed underneath) is counted and the thread runs unpinned.
+// arena has more slots than CPUs), so `taskset` or a cpuset chooses the cores. A thread of the
+// caller's (arena.execute) gets that whole mask back when it leaves the arena. A TBB worker keeps its
+// slot's CPU after it leaves, while it sleeps: a sleeping worker unpinned was woken onto the busy
+// vCPU and queued behind the running thread (a 1.2 ms micro benchmark of two chunks after 33 ms
+// idle: 44 of 200 second chunks late restoring the mask on exit, 0 of 200 keeping it). The
+// destructor gives every worker it pinned the whole mask back, so the next arena starts unpinned.
+// A CPU that refuses the pin (a cpuset changed underneath) is counted and the thread runs unpinned.
 //
-// Threading: the observer's callbacks run on the arena's threads; failures() may be read from any
-// thread. Construct after the arena and destroy before it. Never exits.
+// Threading: the observer's callbacks run on the arena's threads; failures(), pins() and
+// pinnedWorkers() may be read from any thread. Construct after the arena and destroy before it,
+// from a thread outside it. Never exits.
 #include <sched.h>
+#include <sys/types.h>
 
 #include <atomic>
 #include <cstdint>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -50,11 +57,16 @@ class ArenaPinning : public tbb::task_scheduler_observer {
   std::string describe(int slots) const { return pinPlan(slots, cpus_); }
   uint64_t pins() const { return pins_.load(std::memory_order_relaxed); }          ///< entries pinned
   uint64_t failures() const { return failures_.load(std::memory_order_relaxed); }  ///< entries the kernel refused
+  /// Thread ids of the TBB workers pinned so far (each once): they keep a one-CPU mask until the
+  /// destructor restores the whole one.
+  std::vector<pid_t> pinnedWorkers() const;
 
  private:
   std::vector<int> cpus_;  // the constructing thread's mask, in increasing order
-  cpu_set_t whole_{};      // the same mask as a cpu_set_t (built once), restored on exit
+  cpu_set_t whole_{};      // the same mask as a cpu_set_t (built once): the callers on exit, the workers at the end
   std::atomic<uint64_t> pins_{0}, failures_{0};
+  mutable std::mutex mu_;
+  std::vector<pid_t> workers_;  // guarded by mu_
 };
 
 }  // namespace lz::pipeline
