@@ -80,8 +80,8 @@ void BM_SecondChunk(benchmark::State& st) {
     st.SkipWithError("needs two CPUs");
     return;
   }
-  // As the live runner: two arena slots, both for workers, and exactly two workers.
-  tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 3);
+  // As the live runner with runtime.threads 2: two arena slots, both for workers, one spare worker.
+  tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 4);
   tbb::task_arena arena(2, 0);
   std::unique_ptr<tbb::task_scheduler_observer> observer;
   if (pin == 1) observer = std::make_unique<lz::pipeline::ArenaPinning>(arena);

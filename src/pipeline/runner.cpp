@@ -74,15 +74,16 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   // Live mode: every arena slot goes to a TBB worker and the calling thread sleeps (a thread waiting
   // in wait_for_all spins and takes a core from the stages). With runtime.opencv_parallel "opencv",
   // OpenCV's TBB backend runs its parallel loops in a global arena of its own: a node that enters it
-  // needs one more worker to help, so the market allows threads + 1 workers. "arena", the default,
-  // keeps them in this arena (lz/pipeline/opencv_parallel_backend.hpp), so exactly `threads` workers:
-  // a spare one only competes for the wake-ups (pinned, 2 cores, 30 fps: rectify's second remap late
-  // in 16-24 of 300 frames with two workers, 42-59 with three). Measured at 1280x720 (BM, 96
-  // disparities): match p50 26 ms this way against 34-50 ms with the main thread in wait_for_all.
+  // needs one more worker to help, so the market allows threads + 1 workers ("arena", the default,
+  // keeps them in this arena: lz/pipeline/opencv_parallel_backend.hpp). Measured at 1280x720 (BM,
+  // 96 disparities): match p50 26 ms this way against 34-50 ms with the main thread in wait_for_all.
+  // Exactly `threads` workers with "arena" was tried (2 cores, pinned): rectify's second remap came
+  // late in fewer frames at 30 fps (16-24 of 300 against 42-59) with the same end-to-end latency,
+  // and at 180 fps it decided 92.1 and 93.0 a second against 101.8 and 93.3 with the spare worker
+  // (alternate runs), so the spare stays (perf/README.md, 22 Dec 2026, night).
   // Deterministic mode: one slot, taken by the calling thread.
-  const int spare = cfg_.runtime.opencv_parallel == "arena" ? 0 : 1;
   tbb::global_control workers(tbb::global_control::max_allowed_parallelism,
-                              static_cast<size_t>(std::max(2, cfg_.runtime.threads + 1 + spare)));
+                              static_cast<size_t>(std::max(2, cfg_.runtime.threads + 2)));
   tbb::task_arena arena(det ? 1 : cfg_.runtime.threads, det ? 1 : 0);
   // Live, runtime.pin_threads: arena slot i on the process's i-th CPU (lz/pipeline/thread_pinning.hpp).
   std::unique_ptr<ArenaPinning> pinning;
