@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -61,6 +62,11 @@ TEST(FlightRecorder, CleanRunEndsWithEndLineAndTheNextRunRotatesIt) {
   EXPECT_EQ(readFlightLog(log + ".3").size(), 6u) << "the first run's log, two rotations later";
 }
 
+/// The child's decision line number i.
+std::string record(int64_t i) {
+  return nlohmann::json{{"seq", i}, {"decision", "LAND"}, {"reason", "stereo+mono: ok"}, {"latency_ms", 12.5}}.dump();
+}
+
 /// One kill -9 of a child writing decisions flat out, once its log holds kill_at_bytes.
 void killNineOnce(size_t kill_at_bytes, size_t min_lines) {
   Dir d;
@@ -71,10 +77,7 @@ void killNineOnce(size_t kill_at_bytes, size_t min_lines) {
     // The child writes decisions as fast as it can until it is killed.
     try {
       FlightRecorder rec({log, 50.0, 5});
-      for (int64_t i = 0;; ++i) {
-        rec.append(nlohmann::json{{"seq", i}, {"decision", "LAND"}, {"reason", "stereo+mono: ok"},
-                                  {"latency_ms", 12.5}}.dump());
-      }
+      for (int64_t i = 0;; ++i) rec.append(record(i));
     } catch (...) {
     }
     ::_exit(3);
@@ -92,8 +95,19 @@ void killNineOnce(size_t kill_at_bytes, size_t min_lines) {
 
   bool torn = true;
   const auto lines = readFlightLog(log, &torn);
-  EXPECT_FALSE(torn) << "every write(2) was a whole line";
   ASSERT_GT(lines.size(), min_lines);
+  if (torn) {
+    // The kill landed inside the write(2) of the next line: the kernel copies a write page by page
+    // and stops at a fatal signal, so that line's beginning can be there. It must be the beginning
+    // of exactly the next record, after the last whole line, and nothing else.
+    std::ifstream f(log, std::ios::binary);
+    const std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const std::string tail = all.substr(all.rfind('\n') + 1);
+    const std::string next = record(static_cast<int64_t>(lines.size()) - 1);
+    ASSERT_FALSE(tail.empty());
+    EXPECT_LT(tail.size(), next.size() + 1) << "a torn line is shorter than a whole one";
+    EXPECT_EQ(next.compare(0, tail.size(), tail), 0) << "the torn tail is the next record's beginning: " << tail;
+  }
   EXPECT_EQ(event(lines.front()), "start");
   for (size_t i = 1; i < lines.size(); ++i) {
     ASSERT_EQ(nlohmann::json::parse(lines[i])["seq"].get<int64_t>(), static_cast<int64_t>(i - 1)) << "no gap, no repeat";

@@ -1,8 +1,10 @@
 #pragma once
 // The flight recorder: an append-only JSONL log of every decision that survives a crash.
 //  - Each line goes out in one write(2) on an O_APPEND descriptor, so once append() returns the line
-//    is in the kernel and survives a kill -9 of the process; a torn line (power cut mid-write) can
-//    only be the last one, and a truncated JSON object never parses (readFlightLog stops there).
+//    is in the kernel and survives a kill -9 of the process. A torn line can only be the last one:
+//    a power cut mid-write, or a kill -9 inside the write(2) (the kernel copies page by page and
+//    stops at a fatal signal: seen once in 20 kills in CI). A truncated JSON object never parses
+//    (readFlightLog stops there).
 //  - fdatasync at most every fsync_interval_ms (and at close) bounds what a power cut can take.
 //  - Opening never overwrites: a non-empty log already at the path (the last run's, or one a crash
 //    left without its "end" line) is rotated to path.1 (path.1 -> path.2, ..., up to keep).
