@@ -12,7 +12,7 @@
 // caller's (arena.execute) gets that whole mask back when it leaves the arena. A TBB worker keeps its
 // slot's CPU after it leaves, while it sleeps: a sleeping worker unpinned was woken onto the busy
 // vCPU and queued behind the running thread (a 1.2 ms micro benchmark of two chunks after 33 ms
-// idle, perf/wake_bench.cpp: 15-19% of the second chunks late restoring the mask on exit, none
+// idle, perf/wake_bench.cpp: 15-20% of the second chunks late restoring the mask on exit, none
 // keeping it). The destructor gives every worker it pinned the whole mask back, so the next arena
 // starts unpinned.
 // A CPU that refuses the pin (a cpuset changed underneath) is counted and the thread runs unpinned.
