@@ -14,6 +14,15 @@ matcher:
   # at least 180 coarse px, more than the full-resolution box at the 6 m top (175 px), and the depth
   # step is that of full resolution at twice the height. The match stops growing as the drone descends.
   region_close_min_box_px: 180
+  # Above 2.9 m, a box over 180 px (the top's, 175) is matched at the scale 2^(-k/8) that brings it
+  # under: every frame's footprint is sampled as the top's, and the match costs the same all the way
+  # down (alone 5.6-8.8 ms by altitude without the cap). lz-pipeline at 30 fps, with the row-striped
+  # rectify below, 5 alternate rounds: e2e p99 median 16.6 ms against 18.7 (match live p90 9.0 / 10.2).
+  region_max_box_px: 180
+rectify:
+  # Left then right, each remap's rows spread over the workers (OpenCV's own stripes) instead of one
+  # thread per image: a worker that comes late takes a share instead of a whole image.
+  parallel_lr: false
 mono:
   # The footprint region's grid every 20 px (the fused decision's figure), the rest of the image every
   # 80 px (16 x 9 points: the texture check and the error before a height is known). With 40 px the

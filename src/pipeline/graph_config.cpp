@@ -11,6 +11,7 @@
 #include "lz/pipeline/config_binder.hpp"
 #include "lz/pipeline/sim_config_binding.hpp"
 #include "lz/stereo/elas_matcher.hpp"
+#include "lz/stereo/region_match.hpp"
 
 namespace lz::pipeline {
 namespace {
@@ -129,6 +130,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
             "region: match the whole image at full resolution when the region covers more of it than this");
     c.field("region_close_min_box_px", g.matcher.region.close_min_box_px, 0, 65535,
             "region: the coarse pass alone decides once the footprint box spans this many coarse pixels (0 = never)");
+    c.field("region_max_box_px", g.matcher.region.max_box_px, 0, 65535,
+            "region: a footprint box wider than this (shorter side, px) is matched at the scale that brings it under (0 = full resolution)");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
   });
   b.section("imu", [&](ConfigBinder& c) {
@@ -363,6 +366,7 @@ void finalizeGraphConfig(GraphConfig& g) {
   try {
     mono::validateHomographyCueConfig(g.mono);
     fusion::validateFusionConfig(g.fusion);
+    stereo::validateRegionConfig(g.matcher.region);
   } catch (const InputError& e) {
     throw InputError(f, e.field(), e.expected());
   }

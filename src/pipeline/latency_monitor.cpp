@@ -136,8 +136,13 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
     out += fmt::format("region matching: {} frames matched coarse only (close: the footprint box wide enough at the coarse resolution)\n", n);
   }
   if (const uint64_t n = region_frames.load()) {
-    out += fmt::format("region matching: {} frames with the footprint region at full resolution (mean {:.0f}% of the image), the rest coarse\n",
+    out += fmt::format("region matching: {} frames with the footprint region matched fine (mean {:.0f}% of the image), the rest coarse",
                        n, 1e-4 * static_cast<double>(region_share_ppm.load()) / static_cast<double>(n));
+    if (const uint64_t k = region_scaled_frames.load()) {
+      out += fmt::format("; {} of them below full resolution (matcher.region_max_box_px; mean scale {:.2f})", k,
+                         1e-6 * static_cast<double>(region_scale_ppm.load()) / static_cast<double>(n));
+    }
+    out += "\n";
   }
   if (const uint64_t n = mono_runs.load()) {
     out += fmt::format("homography grid: {:.0f} points per run on average; {} of {} runs coarse outside the footprint region",

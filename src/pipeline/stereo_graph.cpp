@@ -253,6 +253,9 @@ void StereoGraph::build() {
                                         footprintPolygon(in.hdr.t_sensor_ns, cfg_.matcher.region.margin_m), whole);
             if (res.used_region) {
               mon_.region_frames.fetch_add(1, std::memory_order_relaxed);
+              if (res.fine_scale < 1.0) mon_.region_scaled_frames.fetch_add(1, std::memory_order_relaxed);
+              mon_.region_scale_ppm.fetch_add(static_cast<uint64_t>(std::lround(1e6 * res.fine_scale)),
+                                              std::memory_order_relaxed);
               mon_.region_share_ppm.fetch_add(
                   static_cast<uint64_t>(1e6 * res.region.area() / std::max(1, in.left_rect->rows * in.left_rect->cols)),
                   std::memory_order_relaxed);

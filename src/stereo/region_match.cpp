@@ -24,28 +24,58 @@ void validateRegionConfig(const RegionConfig& c) {
     throw InputError("matcher", "matcher.region_close_min_box_px",
                      fmt::format("a pixel count in [0, 65535] (0 = off), got {}", c.close_min_box_px));
   }
+  if (!(c.max_box_px == 0 || (c.max_box_px >= 32 && c.max_box_px <= 65535))) {
+    throw InputError("matcher", "matcher.region_max_box_px",
+                     fmt::format("0 (off) or a pixel count in [32, 65535], got {}", c.max_box_px));
+  }
 }
 
 MatcherConfig coarseMatcherConfig(const MatcherConfig& full, int scale) {
+  return scaledMatcherConfig(full, 1.0 / scale);
+}
+
+MatcherConfig scaledMatcherConfig(const MatcherConfig& full, double scale) {
+  constexpr double kEps = 1e-9;  // 64 * 2^(-1/8) * 2^(1/8) must not round up to 65
   MatcherConfig c = full;
-  c.min_disparity = static_cast<int>(std::floor(static_cast<double>(full.min_disparity) / scale));
+  c.min_disparity = static_cast<int>(std::floor(full.min_disparity * scale + kEps));
   const int need = full.min_disparity + full.num_disparities;  // the full range's end, in full-resolution px
-  const int end = (need + scale - 1) / scale;
+  const int end = static_cast<int>(std::ceil(need * scale - kEps));
   c.num_disparities = std::max(16, ((end - c.min_disparity + 15) / 16) * 16);
-  int b = full.block_size / scale;
+  int b = static_cast<int>(std::floor(full.block_size * scale + kEps));
   if (b % 2 == 0) ++b;
   c.block_size = std::max(5, b);
   // BM's texture threshold is a sum over the window: scale it with the window's area.
   const double area = static_cast<double>(c.block_size * c.block_size) / (full.block_size * full.block_size);
   c.texture_threshold = static_cast<int>(std::lround(full.texture_threshold * area));
-  c.speckle_window = full.speckle_window / (scale * scale);
+  c.speckle_window = static_cast<int>(std::floor(full.speckle_window * scale * scale + kEps));
   return c;
 }
+
+namespace {
+constexpr int kStepsPerOctave = 8;  // max_box_px: scales 2^(-k/8)
+double levelScale(int k) { return std::exp2(-static_cast<double>(k) / kStepsPerOctave); }
+}  // namespace
 
 RegionMatch::RegionMatch(StereoMatcher& fine, const MatcherConfig& full, const RegionConfig& cfg)
     : fine_(fine), full_(full), cfg_(cfg) {
   validateRegionConfig(cfg_);
   if (cfg_.enabled) coarse_ = makeMatcher(coarseMatcherConfig(full_, cfg_.coarse_scale));
+  if (cfg_.enabled && cfg_.max_box_px > 0) {
+    const int levels = kStepsPerOctave * (cfg_.coarse_scale == 4 ? 2 : 1);
+    for (int k = 1; k <= levels; ++k) {
+      scaled_cfg_.push_back(scaledMatcherConfig(full_, levelScale(k)));
+      scaled_.push_back(makeMatcher(scaled_cfg_.back()));
+    }
+  }
+}
+
+cv::Rect RegionMatch::scaledCrop(const cv::Rect& box, cv::Size image, const MatcherConfig& m, double scale) const {
+  // Below full resolution, one pixel of m's more: resizing may shift the box's edge by half of one.
+  const int extra = scale < 1.0 ? 1 : 0;
+  const int half = static_cast<int>(std::ceil((m.block_size / 2 + extra) / scale));
+  const int left = static_cast<int>(std::ceil((m.min_disparity + m.num_disparities + m.block_size / 2 + extra) / scale));
+  const cv::Rect crop(cv::Point(box.x - left, box.y - half), cv::Point(box.br().x + half, box.br().y + half));
+  return crop & cv::Rect(0, 0, image.width, image.height);
 }
 
 cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box_out) const {
@@ -64,10 +94,7 @@ cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size 
                        whole;
   if (box.empty()) return {};
   if (box_out) *box_out = box;
-  const int half = full_.block_size / 2;
-  const int left = full_.min_disparity + full_.num_disparities + half;
-  const cv::Rect crop(cv::Point(box.x - left, box.y - half), cv::Point(box.br().x + half, box.br().y + half));
-  return crop & whole;
+  return scaledCrop(box, image, full_, 1.0);
 }
 
 RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& right,
@@ -99,12 +126,39 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
     r.close = close;
     return r;
   }
-  // The full-resolution pass over the crop; its box (where the whole range was searched) replaces
-  // the coarse values.
-  const Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
-  const cv::Rect in_crop(box.x - crop.x, box.y - crop.y, box.width, box.height);
-  fine.disp_px(in_crop).copyTo(r.disparity.disp_px(box));
-  fine.valid(in_crop).copyTo(r.disparity.valid(box));
+  // The fine pass over the crop (full resolution, or max_box_px's scale); its box (where the whole
+  // range was searched) replaces the coarse values.
+  int level = 0;  // 0 = full resolution, else the scale 2^(-level/8)
+  const int box_side = std::min(box.width, box.height);
+  if (!scaled_.empty() && box_side > cfg_.max_box_px) {
+    const double want = static_cast<double>(cfg_.max_box_px) / box_side;  // the largest scale that fits
+    level = static_cast<int>(std::ceil(-kStepsPerOctave * std::log2(want) - 1e-9));
+    level = std::clamp(level, 1, static_cast<int>(scaled_.size()));
+  }
+  if (level == 0) {
+    const Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
+    const cv::Rect in_crop(box.x - crop.x, box.y - crop.y, box.width, box.height);
+    fine.disp_px(in_crop).copyTo(r.disparity.disp_px(box));
+    fine.valid(in_crop).copyTo(r.disparity.valid(box));
+  } else {
+    const double t = levelScale(level);
+    const cv::Rect sc = scaledCrop(box, size, scaled_cfg_[level - 1], t);
+    const cv::Size small_crop(std::max(1, static_cast<int>(std::lround(sc.width * t))),
+                              std::max(1, static_cast<int>(std::lround(sc.height * t))));
+    cv::Mat lc, rc;
+    cv::resize(left(sc), lc, small_crop, 0, 0, cv::INTER_AREA);
+    cv::resize(right(sc), rc, small_crop, 0, 0, cv::INTER_AREA);
+    const Disparity fine = scaled_[level - 1]->compute(lc, rc);
+    // Back to the crop's full-resolution pixels: a disparity scales with the width.
+    cv::Mat d, v;
+    cv::resize(fine.disp_px, d, sc.size(), 0, 0, cv::INTER_NEAREST);
+    d *= static_cast<double>(sc.width) / small_crop.width;
+    cv::resize(fine.valid, v, sc.size(), 0, 0, cv::INTER_NEAREST);
+    const cv::Rect in_crop(box.x - sc.x, box.y - sc.y, box.width, box.height);
+    d(in_crop).copyTo(r.disparity.disp_px(box));
+    v(in_crop).copyTo(r.disparity.valid(box));
+    r.fine_scale = t;
+  }
   r.region = box;
   r.used_region = true;
   return r;

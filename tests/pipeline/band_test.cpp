@@ -40,7 +40,7 @@ std::string reasonClass(const std::string& reason) {
 
 struct BandRun {
   std::vector<DecisionRecord> decisions;
-  uint64_t banded = 0, fallbacks = 0, region = 0, bootstrap = 0, close = 0, mono_region = 0, mono_runs = 0, mono_thinned = 0;
+  uint64_t banded = 0, fallbacks = 0, region = 0, scaled = 0, bootstrap = 0, close = 0, mono_region = 0, mono_runs = 0, mono_thinned = 0;
 };
 
 BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
@@ -50,6 +50,7 @@ BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
   r.banded = runner.monitor().band_frames;
   r.fallbacks = runner.monitor().band_fallbacks;
   r.region = runner.monitor().region_frames;
+  r.scaled = runner.monitor().region_scaled_frames;
   r.bootstrap = runner.monitor().region_bootstrap_frames;
   r.close = runner.monitor().region_close_frames;
   r.mono_region = runner.monitor().mono_region_frames;
@@ -173,6 +174,29 @@ void expectCloseCoarseChangesNothing(const std::string& scene) {
 
 TEST(Region, CloseToTheGroundBoxDecisionsUnchanged) { expectCloseCoarseChangesNothing("box"); }
 TEST(Region, CloseToTheGroundStepsDecisionsUnchanged) { expectCloseCoarseChangesNothing("steps"); }
+
+/// region_max_box_px: between the box's first reaching the cap and the coarse pass's taking over,
+/// the region is matched below full resolution, and nothing changes.
+void expectScaledRegionChangesNothing(const std::string& scene) {
+  // 4 m -> 1.2 m: the 1.5 m box spans 262 px at 4 m on the default rig, 360 at 2.9 m (180 coarse).
+  std::vector<std::string> sets = {"sim.scene.type=" + scene, "sim.trajectory.start_alt_m=4",
+                                   "sim.trajectory.end_alt_m=1.2"};
+  const auto cfg_off = descent(sets, false);
+  sets.insert(sets.end(), {"matcher.region=true", "matcher.region_close_min_box_px=180", "matcher.region_max_box_px=180"});
+  const auto [off, on] = runBoth(cfg_off, descent(sets, false));
+  std::printf("%s: %zu frames: %llu region (%llu below full resolution), %llu close, %llu bootstrap\n", scene.c_str(),
+              on.decisions.size(), static_cast<unsigned long long>(on.region), static_cast<unsigned long long>(on.scaled),
+              static_cast<unsigned long long>(on.close), static_cast<unsigned long long>(on.bootstrap));
+  EXPECT_EQ(off.scaled, 0u);
+  EXPECT_GT(on.scaled, on.decisions.size() / 4) << "the upper part of the descent should be matched scaled";
+  EXPECT_EQ(on.scaled, on.region) << "from 4 m down every region box is over 180 px";
+  EXPECT_GT(on.close, on.decisions.size() / 3) << "and the lower part coarse alone";
+  ASSERT_EQ(on.bootstrap, 1u);
+  expectSameDecisions(off, on, on.bootstrap);
+}
+
+TEST(Region, ScaledBoxBoxDecisionsUnchanged) { expectScaledRegionChangesNothing("box"); }
+TEST(Region, ScaledBoxStepsDecisionsUnchanged) { expectScaledRegionChangesNothing("steps"); }
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {
   // Both cues: the footprint region's homography error decides once a height is known, and

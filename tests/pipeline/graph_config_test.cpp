@@ -48,12 +48,16 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   EXPECT_TRUE(c.matcher.region.enabled);
   EXPECT_EQ(c.mono.outside_step_px, 80);
   EXPECT_EQ(c.mono.region_max_points, 160);
+  EXPECT_EQ(c.matcher.region.max_box_px, 180);
+  EXPECT_EQ(lz::pipeline::GraphConfig{}.matcher.region.max_box_px, 0) << "off by default: full resolution";
+  EXPECT_FALSE(c.rectify.parallel_lr);
   EXPECT_TRUE(c.runtime.pin_threads);
   EXPECT_FALSE(lz::pipeline::GraphConfig{}.runtime.pin_threads) << "off by default: a pinned thread cannot move off a busy core";
   const auto k2 = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-2k.yaml");
   EXPECT_EQ(k2.sim.rig.width, 2208);
   EXPECT_EQ(k2.sim.rig.height, 1242);
   EXPECT_TRUE(k2.matcher.region.enabled) << "the issue's 2K figure is with the footprint region at full resolution";
+  EXPECT_EQ(k2.matcher.region.max_box_px, 0) << "... at full resolution on every frame";
   EXPECT_EQ(k2.mono.outside_step_px, 80);
   EXPECT_EQ(k2.mono.region_max_points, 160);
 }
@@ -124,6 +128,10 @@ TEST(GraphConfig, WrongTypeNamesKeyAndExpectation) {
   EXPECT_NE(e.find("expected a number"), std::string::npos) << e;
   const std::string b = errorOf("rectify: {parallel_lr: maybe}");
   EXPECT_NE(b.find("rectify.parallel_lr"), std::string::npos) << b;
+  const std::string box = errorOf("matcher: {region_max_box_px: 10}");
+  EXPECT_NE(box.find("test.yaml"), std::string::npos) << box;
+  EXPECT_NE(box.find("matcher.region_max_box_px"), std::string::npos) << box;
+  EXPECT_NE(box.find("[32, 65535]"), std::string::npos) << box;
   const std::string m = errorOf("matcher: [1, 2]");
   EXPECT_NE(m.find("matcher"), std::string::npos) << m;
   const std::string s = errorOf("sim: {scene: {type: lava}}");

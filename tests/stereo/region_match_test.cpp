@@ -1,6 +1,8 @@
 // RegionMatch: the footprint region at full resolution, the rest coarse and upsampled.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <opencv2/imgproc.hpp>
 
 #include "lz/core/error.hpp"
@@ -141,6 +143,74 @@ TEST_F(RegionMatchTest, CloseToTheGroundTheCoarsePassAloneDecidesOnceTheBoxIsWid
   EXPECT_FALSE(rm.compute(p.left, p.right, square(400, 150, 320)).close);
   rc.close_min_box_px = -1;
   EXPECT_THROW(lz::stereo::validateRegionConfig(rc), lz::InputError);
+}
+
+TEST_F(RegionMatchTest, AWideBoxIsMatchedAtTheScaleThatBringsItUnderMaxBoxPx) {
+  RegionConfig rc = enabled();
+  rc.max_box_px = 160;
+  RegionMatch capped(bm, cfg, rc);
+  const auto whole = bm.compute(p.left, p.right);
+  // 200 x 200 px: 160 / 200 = 0.8 needs 2^(-3/8) = 0.771 (2^(-2/8) = 0.841 would leave 168 px).
+  const auto r = capped.compute(p.left, p.right, square(600, 250, 199));
+  ASSERT_TRUE(r.used_region);
+  EXPECT_FALSE(r.close);
+  EXPECT_EQ(r.region, cv::Rect(600, 250, 200, 200));
+  EXPECT_DOUBLE_EQ(r.fine_scale, std::exp2(-3.0 / 8.0));
+  ASSERT_EQ(r.disparity.disp_px.size(), p.left.size());
+  // In full-resolution pixels, to a fraction of a pixel, valid to the box's left edge (the crop
+  // reaches left by the scaled matcher's own range).
+  EXPECT_GT(shareNear(r.disparity, r.region, 40.0f, 0.5f), 0.9);
+  EXPECT_GT(shareNear(r.disparity, cv::Rect(600, 250, 3, 200), 40.0f, 0.5f), 0.9) << "the box's left edge";
+  // Not the full-resolution map: the scaled pass's values are on a coarser sub-pixel lattice.
+  cv::Mat same = r.disparity.disp_px(r.region) == whole.disp_px(r.region);
+  EXPECT_LT(cv::countNonZero(same), r.region.area() / 2);
+  // Outside the box: the coarse pass, as without the cap.
+  const auto uncapped = rm.compute(p.left, p.right, square(600, 250, 199));
+  EXPECT_EQ(uncapped.fine_scale, 1.0);
+  cv::Mat outside_diff = r.disparity.disp_px != uncapped.disparity.disp_px;
+  outside_diff(r.region).setTo(0);
+  EXPECT_EQ(cv::countNonZero(outside_diff), 0);
+  // A box within the cap: full resolution, the same map as without it.
+  const auto small = capped.compute(p.left, p.right, square(600, 250, 149));
+  EXPECT_EQ(small.fine_scale, 1.0);
+  const auto small_uncapped = rm.compute(p.left, p.right, square(600, 250, 149));
+  EXPECT_EQ(cv::countNonZero(small.disparity.disp_px != small_uncapped.disparity.disp_px), 0);
+  // The scale never goes below 1/coarse_scale: a 400 px box with a 160 px cap is matched at 1/2.
+  const auto wide = capped.compute(p.left, p.right, square(400, 150, 399));
+  ASSERT_TRUE(wide.used_region);
+  EXPECT_DOUBLE_EQ(wide.fine_scale, 0.5);
+  EXPECT_GT(shareNear(wide.disparity, wide.region, 40.0f, 1.1f), 0.9);
+  rc.max_box_px = 10;
+  try {
+    lz::stereo::validateRegionConfig(rc);
+    FAIL() << "expected an InputError";
+  } catch (const lz::InputError& e) {
+    EXPECT_EQ(e.field(), "matcher.region_max_box_px");
+  }
+}
+
+TEST(RegionMatch, ScaledSettingsAreTheCoarseOnesAtOneOverTheScale) {
+  MatcherConfig full = bm64();
+  full.min_disparity = 8;
+  full.texture_threshold = 10;
+  full.speckle_window = 100;
+  for (int s : {2, 4}) {
+    const MatcherConfig a = lz::stereo::coarseMatcherConfig(full, s), b = lz::stereo::scaledMatcherConfig(full, 1.0 / s);
+    EXPECT_EQ(a.min_disparity, b.min_disparity);
+    EXPECT_EQ(a.num_disparities, b.num_disparities);
+    EXPECT_EQ(a.block_size, b.block_size);
+    EXPECT_EQ(a.texture_threshold, b.texture_threshold);
+    EXPECT_EQ(a.speckle_window, b.speckle_window);
+  }
+  const MatcherConfig one = lz::stereo::scaledMatcherConfig(full, 1.0);
+  EXPECT_EQ(one.num_disparities, full.num_disparities);
+  EXPECT_EQ(one.block_size, full.block_size);
+  // 2^(-3/8): the range [8, 72) becomes [6, 55.5 -> 56): 50 disparities, rounded up to 64; window 11.
+  const MatcherConfig t = lz::stereo::scaledMatcherConfig(full, std::exp2(-3.0 / 8.0));
+  EXPECT_EQ(t.min_disparity, 6);
+  EXPECT_EQ(t.num_disparities, 64);
+  EXPECT_EQ(t.block_size, 11);
+  EXPECT_GE(t.min_disparity + t.num_disparities, 56);
 }
 
 TEST(RegionMatch, CoarseSettingsKeepTheDepthRange) {

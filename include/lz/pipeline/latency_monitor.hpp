@@ -107,6 +107,8 @@ class LatencyMonitor {
   std::atomic<uint64_t> region_frames{0};      ///< frames matched on the footprint region (the rest coarse)
   std::atomic<uint64_t> region_bootstrap_frames{0};  ///< frames matched coarse only: no height known yet
   std::atomic<uint64_t> region_close_frames{0};  ///< frames matched coarse only: close, the footprint box wide enough
+  std::atomic<uint64_t> region_scaled_frames{0};  ///< of region_frames, those matched below full resolution (region_max_box_px)
+  std::atomic<uint64_t> region_scale_ppm{0};   ///< sum over region_frames of the region's scale, parts per million
   std::atomic<uint64_t> region_share_ppm{0};   ///< sum over those frames of the region's image share, parts per million
   std::atomic<uint64_t> mono_region_frames{0};  ///< homography runs on the footprint region's grid and the coarse lattice outside it
   std::atomic<uint64_t> mono_region_thinned{0}; ///< of those, runs whose region grid mono.region_max_points thinned

@@ -1,8 +1,9 @@
 #pragma once
 // Matching on a region of interest (issue 7): the footprint region of the rectified left image, plus
 // a margin, at full resolution; the whole image at 1/coarse_scale resolution for the wider grid.
-// The footprint decides the landing, so its points keep the full resolution; the cells around it
-// only colour the overlay and feed the next frame's hints, and get the coarse map, upsampled.
+// The footprint decides the landing, so its points keep the full resolution (or, with max_box_px,
+// a fixed ground sampling once its box is wide); the cells around it only colour the overlay and
+// feed the next frame's hints, and get the coarse map, upsampled.
 // Not thread-safe (one caller: the match node). Units: pixels of the rectified images.
 #include <functional>
 #include <memory>
@@ -28,6 +29,13 @@ struct RegionConfig {
   /// full resolution does from s*h, so a box at least as wide as the full-resolution one at the top of
   /// the descent loses nothing the top already trusted; the cost stops growing as the drone descends.
   int close_min_box_px = 0;
+  /// The fine pass's box at most this many pixels on its shorter side (0 = always full resolution).
+  /// A larger box (the drone lower) is matched at the scale 2^(-k/8) that brings it under, never
+  /// below 1/coarse_scale: the footprint keeps at least the ground sampling of the height where its
+  /// box first reached this size, and the fine pass's cost stops growing with it. With
+  /// close_min_box_px the same number, the scale runs down to 1/coarse_scale where the coarse pass
+  /// takes over.
+  int max_box_px = 0;
 };
 
 /// Throws lz::InputError("matcher", "matcher.region_<key>", expected) for a bad field.
@@ -35,6 +43,11 @@ void validateRegionConfig(const RegionConfig& cfg);
 
 /// The matcher settings for the coarse pass: disparities, window and texture threshold scaled down.
 MatcherConfig coarseMatcherConfig(const MatcherConfig& full, int scale);
+/// The same for images resized by `scale` in (0, 1] (coarseMatcherConfig(full, s) = this at 1/s):
+/// the disparity range's ends scaled (rounded outwards, num_disparities a multiple of 16), the
+/// window scaled (odd, at least 5), the texture threshold with the window's area, the speckle window
+/// with the image's.
+MatcherConfig scaledMatcherConfig(const MatcherConfig& full, double scale);
 
 class RegionMatch {
  public:
@@ -44,6 +57,9 @@ class RegionMatch {
     bool used_region = false;  ///< false: one full-resolution pass over the whole image, or coarse_only
     bool coarse_only = false;  ///< no region was given (coarse_until_known): the coarse pass alone, upsampled
     bool close = false;        ///< close_min_box_px: the coarse pass alone decides (the box is wide enough)
+    /// used_region: the scale the region was matched at (1 = full resolution; below 1 with
+    /// max_box_px). The disparities are in full-resolution pixels either way.
+    double fine_scale = 1.0;
   };
 
   /// fine: the configured matcher (must outlive this object); full: its settings.
@@ -65,10 +81,17 @@ class RegionMatch {
   cv::Rect fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box = nullptr) const;
 
  private:
+  /// fineCrop for a pass at `scale` with matcher settings m: the margins in m's pixels, rounded up.
+  cv::Rect scaledCrop(const cv::Rect& box, cv::Size image, const MatcherConfig& m, double scale) const;
+
   StereoMatcher& fine_;
   MatcherConfig full_;
   RegionConfig cfg_;
   std::unique_ptr<StereoMatcher> coarse_;
+  /// max_box_px: the matcher of scale 2^(-k/8) at index k - 1, k = 1 .. 8 log2(coarse_scale),
+  /// made up front (no allocation of a new matcher mid-flight).
+  std::vector<MatcherConfig> scaled_cfg_;
+  std::vector<std::unique_ptr<StereoMatcher>> scaled_;
 };
 
 }  // namespace lz::stereo
