@@ -106,11 +106,15 @@ int main(int argc, char** argv) {
     lz::pipeline::GraphConfig alone_cfg = cfg;
     alone_cfg.runtime.deterministic = true;
     alone_cfg.source.realtime = false;
-    lz::pipeline::PipelineRunner alone(alone_cfg);
+    // Warmed up as the live pass is (runtime.warm_up "live"), so that its first frames do not pay
+    // OpenCV's first calls (18.9 and 12.6 ms to match at 1280x720) into the stages' own latencies.
+    lz::pipeline::GraphConfig alone_lat_cfg = alone_cfg;
+    if (alone_lat_cfg.runtime.warm_up == "live") alone_lat_cfg.runtime.warm_up = "always";
+    lz::pipeline::PipelineRunner alone(alone_lat_cfg);
     lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
     alone.monitor().setTrace(&alone_trace);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one node at a time)..." << std::endl;
-    const Pass alone_pass = runPass(alone_cfg, alone);
+    const Pass alone_pass = runPass(alone_lat_cfg, alone);
     const LatencyMonitor& a = alone.monitor();
     lz::pipeline::StageMs mean_ms{};
     for (int i = 0; i < LatencyMonitor::kStages; ++i) mean_ms[static_cast<size_t>(i)] = meanMs(a, static_cast<Stage>(i));

@@ -118,12 +118,13 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
     }
   }
   build();
-  if (!cfg_.runtime.deterministic) warmUp();
+  if (cfg_.runtime.warm_up == "always" || (cfg_.runtime.warm_up == "live" && !cfg_.runtime.deterministic)) warmUp();
 }
 
 StereoGraph::~StereoGraph() { g_.wait_for_all(); }
 
 void StereoGraph::warmUp() {
+  mon_.warm_ups.fetch_add(1, std::memory_order_relaxed);
   // One pass of the heavy stages on a textured image of the calibrated size, before the first
   // frame: OpenCV's and TBB's first calls (thread start, buffers, tables) cost 30-100 ms at
   // 2208x1242, which the first real frames would otherwise pay against their deadline.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -40,7 +41,7 @@ std::string reasonClass(const std::string& reason) {
 
 struct BandRun {
   std::vector<DecisionRecord> decisions;
-  uint64_t banded = 0, fallbacks = 0, region = 0, scaled = 0, bootstrap = 0, close = 0, mono_region = 0, mono_runs = 0, mono_thinned = 0;
+  uint64_t warm_ups = 0, banded = 0, fallbacks = 0, region = 0, scaled = 0, bootstrap = 0, close = 0, mono_region = 0, mono_runs = 0, mono_thinned = 0;
 };
 
 BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
@@ -50,6 +51,7 @@ BandRun run(const lz::pipeline::GraphConfig& cfg, lz::capture::Source& src) {
   r.banded = runner.monitor().band_frames;
   r.fallbacks = runner.monitor().band_fallbacks;
   r.region = runner.monitor().region_frames;
+  r.warm_ups = runner.monitor().warm_ups;
   r.scaled = runner.monitor().region_scaled_frames;
   r.bootstrap = runner.monitor().region_bootstrap_frames;
   r.close = runner.monitor().region_close_frames;
@@ -197,6 +199,36 @@ void expectScaledRegionChangesNothing(const std::string& scene) {
 
 TEST(Region, ScaledBoxBoxDecisionsUnchanged) { expectScaledRegionChangesNothing("box"); }
 TEST(Region, ScaledBoxStepsDecisionsUnchanged) { expectScaledRegionChangesNothing("steps"); }
+
+/// runtime.warm_up "always" (lz-profile's alone pass) runs the heavy stages once before a
+/// deterministic run too; it must leave no state behind: every figure of every decision is the same.
+TEST(Runtime, WarmUpInDeterministicModeChangesNoFigure) {
+  const std::vector<std::string> sets = {"runtime.deterministic=true", "sim.fps=8", "fusion.cues=both",
+                                         "sim.scene.type=box", "sim.trajectory.start_alt_m=4",
+                                         "sim.trajectory.end_alt_m=1.2", "matcher.region=true"};
+  auto cold = sets, warm = sets;
+  cold.push_back("runtime.warm_up=live");  // the default: no warm-up in deterministic mode
+  warm.push_back("runtime.warm_up=always");
+  const auto [a, b] = runBoth(lz::test::graphFrom("{}", cold), lz::test::graphFrom("{}", warm));
+  EXPECT_EQ(a.warm_ups, 0u);
+  EXPECT_EQ(b.warm_ups, 1u);
+  expectSameDecisions(a, b);
+  const auto same = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+  for (size_t i = 0; i < a.decisions.size(); ++i) {
+    const auto &x = a.decisions[i], &y = b.decisions[i];
+    EXPECT_EQ(x.reason, y.reason) << "frame " << x.seq;
+    EXPECT_TRUE(same(x.slope_deg, y.slope_deg) && same(x.roughness_m, y.roughness_m) && same(x.coverage, y.coverage) &&
+                same(x.height_m, y.height_m) && same(x.homography_error_px, y.homography_error_px) &&
+                same(x.homography_error_footprint_px, y.homography_error_footprint_px))
+        << "frame " << x.seq << "\n cold: " << lz::pipeline::toJsonLine(x) << "\n warm: " << lz::pipeline::toJsonLine(y);
+  }
+  try {
+    (void)lz::test::graphFrom("{}", {"runtime.warm_up=sometimes"});
+    ADD_FAILURE() << "runtime.warm_up=sometimes must be rejected";
+  } catch (const lz::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("runtime.warm_up"), std::string::npos) << e.what();
+  }
+}
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {
   // Both cues: the footprint region's homography error decides once a height is known, and

@@ -68,6 +68,9 @@ struct RuntimeConfig {
   double stats_period_ms = 1000;      ///< live stats line period on stderr (0 = off)
   std::string opencv_parallel = "arena";  ///< OpenCV's parallel loops: "arena" (on the calling node's threads) | "opencv" (OpenCV's own arena); set by the apps' main
   bool pin_threads = false;           ///< live: arena slot i runs on the process's i-th CPU (lz/pipeline/thread_pinning.hpp)
+  /// The heavy stages once on a synthetic frame before the first (first calls cost 30-100 ms):
+  /// "live" (before a live run only) | "always" (deterministic too: lz-profile's alone pass) | "never"
+  std::string warm_up = "live";
   std::string memory = "keep";        ///< malloc: "keep" (one arena, no trimming: no page faults in the loop) | "system" (glibc's defaults); set by lz-pipeline's and lz-profile's main
 };
 
