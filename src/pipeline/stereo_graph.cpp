@@ -135,12 +135,19 @@ void StereoGraph::warmUp() {
   cv::GaussianBlur(raw, raw, cv::Size(5, 5), 1.5);
   cv::Mat l, r;
   rectifier_->rectify(raw, raw, l, r);
+  // A square about the image's centre, of half side `half` times the image's shorter side.
+  const auto warm_box = [&](float half) {
+    const float cx = 0.5f * static_cast<float>(size.width), cy = 0.5f * static_cast<float>(size.height);
+    const float h = half * static_cast<float>(std::min(size.width, size.height));
+    return std::vector<cv::Point2f>{{cx - h, cy - h}, {cx + h, cy - h}, {cx + h, cy + h}, {cx - h, cy + h}};
+  };
   if (cfg_.fusion.cues != "mono") {
     if (region_) {
       region_->compute(l, r, {});
-      const float cx = 0.5f * static_cast<float>(size.width), cy = 0.5f * static_cast<float>(size.height);
-      const float h = 0.15f * static_cast<float>(std::min(size.width, size.height));
-      region_->compute(l, r, {{cx - h, cy - h}, {cx + h, cy - h}, {cx + h, cy + h}, {cx - h, cy + h}});
+      // A box of 30% of the image's height and one of 15%: with region_max_box_px, the first is
+      // matched scaled and the second at full resolution, so both matchers have had a first call.
+      region_->compute(l, r, warm_box(0.15f));
+      region_->compute(l, r, warm_box(0.075f));
     } else {
       banded_->compute(l, r, std::numeric_limits<double>::quiet_NaN());
     }
@@ -148,7 +155,8 @@ void StereoGraph::warmUp() {
   if (mono_cue_) {
     mono::HomographyCue scratch(cfg_.mono);  // the node's own cue keeps its (empty) state
     scratch.process(l, 0);
-    scratch.process(l, 100'000'000);
+    const auto region = warm_box(0.15f);  // the region's grid and fit too, as from the second frame on
+    scratch.process(l, 100'000'000, &region);
   }
 }
 
