@@ -63,8 +63,9 @@ RegionMatch::RegionMatch(StereoMatcher& fine, const MatcherConfig& full, const R
   if (cfg_.enabled && cfg_.max_box_px > 0) {
     const int levels = kStepsPerOctave * (cfg_.coarse_scale == 4 ? 2 : 1);
     for (int k = 1; k <= levels; ++k) {
-      scaled_cfg_.push_back(scaledMatcherConfig(full_, levelScale(k)));
-      scaled_.push_back(makeMatcher(scaled_cfg_.back()));
+      MatcherConfig c = scaledMatcherConfig(full_, levelScale(k));
+      auto m = makeMatcher(c);
+      scaled_.push_back({std::move(c), std::move(m)});
     }
   }
 }
@@ -135,30 +136,32 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
     level = static_cast<int>(std::ceil(-kStepsPerOctave * std::log2(want) - 1e-9));
     level = std::clamp(level, 1, static_cast<int>(scaled_.size()));
   }
+  // The fine pass's disparities and validity over its crop, in full-resolution pixels.
+  cv::Rect fine_crop = crop;
+  cv::Mat d, v;
   if (level == 0) {
-    const Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
-    const cv::Rect in_crop(box.x - crop.x, box.y - crop.y, box.width, box.height);
-    fine.disp_px(in_crop).copyTo(r.disparity.disp_px(box));
-    fine.valid(in_crop).copyTo(r.disparity.valid(box));
+    Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
+    d = std::move(fine.disp_px);
+    v = std::move(fine.valid);
   } else {
     const double t = levelScale(level);
-    const cv::Rect sc = scaledCrop(box, size, scaled_cfg_[level - 1], t);
-    const cv::Size small_crop(std::max(1, static_cast<int>(std::lround(sc.width * t))),
-                              std::max(1, static_cast<int>(std::lround(sc.height * t))));
+    const ScaledPass& pass = scaled_[static_cast<size_t>(level - 1)];
+    fine_crop = scaledCrop(box, size, pass.cfg, t);
+    const cv::Size small_crop(std::max(1, static_cast<int>(std::lround(fine_crop.width * t))),
+                              std::max(1, static_cast<int>(std::lround(fine_crop.height * t))));
     cv::Mat lc, rc;
-    cv::resize(left(sc), lc, small_crop, 0, 0, cv::INTER_AREA);
-    cv::resize(right(sc), rc, small_crop, 0, 0, cv::INTER_AREA);
-    const Disparity fine = scaled_[level - 1]->compute(lc, rc);
+    cv::resize(left(fine_crop), lc, small_crop, 0, 0, cv::INTER_AREA);
+    cv::resize(right(fine_crop), rc, small_crop, 0, 0, cv::INTER_AREA);
+    const Disparity fine = pass.matcher->compute(lc, rc);
     // Back to the crop's full-resolution pixels: a disparity scales with the width.
-    cv::Mat d, v;
-    cv::resize(fine.disp_px, d, sc.size(), 0, 0, cv::INTER_NEAREST);
-    d *= static_cast<double>(sc.width) / small_crop.width;
-    cv::resize(fine.valid, v, sc.size(), 0, 0, cv::INTER_NEAREST);
-    const cv::Rect in_crop(box.x - sc.x, box.y - sc.y, box.width, box.height);
-    d(in_crop).copyTo(r.disparity.disp_px(box));
-    v(in_crop).copyTo(r.disparity.valid(box));
+    cv::resize(fine.disp_px, d, fine_crop.size(), 0, 0, cv::INTER_NEAREST);
+    d *= static_cast<double>(fine_crop.width) / small_crop.width;
+    cv::resize(fine.valid, v, fine_crop.size(), 0, 0, cv::INTER_NEAREST);
     r.fine_scale = t;
   }
+  const cv::Rect in_crop(box.x - fine_crop.x, box.y - fine_crop.y, box.width, box.height);
+  d(in_crop).copyTo(r.disparity.disp_px(box));
+  v(in_crop).copyTo(r.disparity.valid(box));
   r.region = box;
   r.used_region = true;
   return r;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "lz/core/error.hpp"
 #include "lz/stereo/block_matcher.hpp"
@@ -44,6 +45,16 @@ double shareNear(const lz::stereo::Disparity& disp, const cv::Rect& r, float d, 
     for (int x = r.x; x < r.br().x; ++x)
       ok += disp.valid.at<uchar>(y, x) && std::abs(disp.disp_px.at<float>(y, x) - d) <= tol;
   return static_cast<double>(ok) / r.area();
+}
+
+/// validateRegionConfig throws an InputError naming `field`.
+void expectRejected(const RegionConfig& rc, const std::string& field) {
+  try {
+    lz::stereo::validateRegionConfig(rc);
+    ADD_FAILURE() << "expected an InputError for " << field;
+  } catch (const lz::InputError& e) {
+    EXPECT_EQ(e.field(), field);
+  }
 }
 
 RegionConfig enabled() {
@@ -181,12 +192,7 @@ TEST_F(RegionMatchTest, AWideBoxIsMatchedAtTheScaleThatBringsItUnderMaxBoxPx) {
   EXPECT_DOUBLE_EQ(wide.fine_scale, 0.5);
   EXPECT_GT(shareNear(wide.disparity, wide.region, 40.0f, 1.1f), 0.9);
   rc.max_box_px = 10;
-  try {
-    lz::stereo::validateRegionConfig(rc);
-    FAIL() << "expected an InputError";
-  } catch (const lz::InputError& e) {
-    EXPECT_EQ(e.field(), "matcher.region_max_box_px");
-  }
+  expectRejected(rc, "matcher.region_max_box_px");
 }
 
 TEST(RegionMatch, ScaledSettingsAreTheCoarseOnesAtOneOverTheScale) {
@@ -226,12 +232,7 @@ TEST(RegionMatch, CoarseSettingsKeepTheDepthRange) {
   EXPECT_LT(c.texture_threshold, full.texture_threshold);
   RegionConfig bad;
   bad.coarse_scale = 3;
-  try {
-    lz::stereo::validateRegionConfig(bad);
-    FAIL() << "expected an InputError";
-  } catch (const lz::InputError& e) {
-    EXPECT_EQ(e.field(), "matcher.region_coarse_scale");
-  }
+  expectRejected(bad, "matcher.region_coarse_scale");
 }
 
 }  // namespace

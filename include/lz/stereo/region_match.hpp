@@ -88,10 +88,13 @@ class RegionMatch {
   MatcherConfig full_;
   RegionConfig cfg_;
   std::unique_ptr<StereoMatcher> coarse_;
-  /// max_box_px: the matcher of scale 2^(-k/8) at index k - 1, k = 1 .. 8 log2(coarse_scale),
-  /// made up front (no allocation of a new matcher mid-flight).
-  std::vector<MatcherConfig> scaled_cfg_;
-  std::vector<std::unique_ptr<StereoMatcher>> scaled_;
+  struct ScaledPass {
+    MatcherConfig cfg;                       ///< scaledMatcherConfig(full_, scale)
+    std::unique_ptr<StereoMatcher> matcher;  ///< made from cfg
+  };
+  /// max_box_px: the pass of scale 2^(-k/8) at index k - 1, k = 1 .. 8 log2(coarse_scale), made up
+  /// front (no allocation of a new matcher mid-flight).
+  std::vector<ScaledPass> scaled_;
 };
 
 }  // namespace lz::stereo
