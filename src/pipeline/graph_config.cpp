@@ -202,6 +202,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("pin_threads", r.pin_threads, "live: the graph's thread in arena slot i runs on the process's i-th CPU only");
     c.choice("warm_up", r.warm_up, {"live", "always", "never"},
              "run the heavy stages once on a synthetic frame first: before a live run, always, or never");
+    c.choice("branch_priority", r.branch_priority, {"stereo", "none"},
+             "both branches at once: the match's parallel loops first, the homography helps between its chunks (stereo), or none");
     c.choice("memory", r.memory, {"keep", "system"},
              "malloc keeps what it touched, one arena for all threads (keep: no page faults in the loop) or glibc's defaults (system)");
   });

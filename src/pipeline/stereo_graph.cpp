@@ -12,6 +12,7 @@
 
 #include "lz/core/error.hpp"
 #include "lz/core/geometry.hpp"
+#include "lz/core/parallel_for.hpp"
 #include "lz/core/time.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 #include "lz/terrain/footprint_region.hpp"
@@ -71,6 +72,7 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
       mon_(mon),
       sink_(sink),
       deadline_ns_(cfg.runtime.deterministic ? 0 : msToNs(cfg.runtime.decision_deadline_ms)),
+      stereo_first_(cfg.runtime.branch_priority == "stereo"),
       madgwick_(cfg.imu.madgwick) {
   const std::string graph_file = cfg_.file.empty() ? std::string("(built-in)") : cfg_.file;
   const std::string calib_name = !cfg_.calibration.path.empty() ? cfg_.calibration.path
@@ -234,6 +236,8 @@ void StereoGraph::build() {
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
+          // The critical branch: its loops are published for the homography to help with.
+          const lz::LoopPriorityScope priority(stereo_first_ ? lz::LoopPriority::kHigh : lz::LoopPriority::kNormal);
           // Band hint: the last frame's footprint height, else the autopilot's altitude
           // (mavlink.altitude_hint), else the source's altitude (sim, replay).
           double hint = std::numeric_limits<double>::quiet_NaN();
@@ -343,6 +347,8 @@ void StereoGraph::build() {
         MonoMsg m;
         m.hdr = in.hdr;
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
+          // The shorter branch: between its chunks it runs what is left of the match's loops.
+          const lz::LoopPriorityScope priority(stereo_first_ ? lz::LoopPriority::kYield : lz::LoopPriority::kNormal);
           // The footprint region: the last grid run's camera height and this frame's attitude (the
           // stereo branch runs beside this node, so its height for this frame is not known yet).
           std::vector<cv::Point2f> region;

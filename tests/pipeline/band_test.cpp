@@ -1,16 +1,19 @@
 // Acceptance (issue 3, item 2): the disparity band changes no decision on the simulated descents, and
 // a wrong altitude hint falls back to the full range. Issue 7: neither does matching the footprint
-// region at full resolution and the rest of the image coarse (matcher.region).
+// region at full resolution and the rest of the image coarse (matcher.region), nor which thread
+// runs the match's loops (runtime.branch_priority).
 #include <gtest/gtest.h>
 
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "lz/core/error.hpp"
+#include "lz/core/parallel_for.hpp"
 #include "lz/pipeline/runner.hpp"
 #include "test_support.hpp"
 
@@ -84,6 +87,21 @@ void expectSameDecisions(const BandRun& off, const BandRun& on, size_t first = 0
                                       << "\n on:  " << lz::pipeline::toJsonLine(b);
     EXPECT_EQ(reasonClass(a.reason), reasonClass(b.reason))
         << "frame " << a.seq << ": '" << a.reason << "' vs '" << b.reason << "'";
+  }
+}
+
+/// expectSameDecisions, and every figure and reason of every decision the same (NaN = NaN).
+void expectSameFigures(const BandRun& a, const BandRun& b, const char* a_name, const char* b_name) {
+  expectSameDecisions(a, b);
+  const auto same = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
+  for (size_t i = 0; i < a.decisions.size() && i < b.decisions.size(); ++i) {
+    const auto &x = a.decisions[i], &y = b.decisions[i];
+    EXPECT_EQ(x.reason, y.reason) << "frame " << x.seq;
+    EXPECT_TRUE(same(x.slope_deg, y.slope_deg) && same(x.roughness_m, y.roughness_m) && same(x.coverage, y.coverage) &&
+                same(x.height_m, y.height_m) && same(x.homography_error_px, y.homography_error_px) &&
+                same(x.homography_error_footprint_px, y.homography_error_footprint_px))
+        << "frame " << x.seq << "\n " << a_name << ": " << lz::pipeline::toJsonLine(x) << "\n " << b_name << ": "
+        << lz::pipeline::toJsonLine(y);
   }
 }
 
@@ -212,22 +230,40 @@ TEST(Runtime, WarmUpInDeterministicModeChangesNoFigure) {
   const auto [a, b] = runBoth(lz::test::graphFrom("{}", cold), lz::test::graphFrom("{}", warm));
   EXPECT_EQ(a.warm_ups, 0u);
   EXPECT_EQ(b.warm_ups, 1u);
-  expectSameDecisions(a, b);
-  const auto same = [](double x, double y) { return (std::isnan(x) && std::isnan(y)) || x == y; };
-  for (size_t i = 0; i < a.decisions.size(); ++i) {
-    const auto &x = a.decisions[i], &y = b.decisions[i];
-    EXPECT_EQ(x.reason, y.reason) << "frame " << x.seq;
-    EXPECT_TRUE(same(x.slope_deg, y.slope_deg) && same(x.roughness_m, y.roughness_m) && same(x.coverage, y.coverage) &&
-                same(x.height_m, y.height_m) && same(x.homography_error_px, y.homography_error_px) &&
-                same(x.homography_error_footprint_px, y.homography_error_footprint_px))
-        << "frame " << x.seq << "\n cold: " << lz::pipeline::toJsonLine(x) << "\n warm: " << lz::pipeline::toJsonLine(y);
-  }
+  expectSameFigures(a, b, "cold", "warm");
   try {
     (void)lz::test::graphFrom("{}", {"runtime.warm_up=sometimes"});
     ADD_FAILURE() << "runtime.warm_up=sometimes must be rejected";
   } catch (const lz::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("runtime.warm_up"), std::string::npos) << e.what();
   }
+}
+
+/// runtime.branch_priority "stereo" in a live run: the homography's thread runs items of the
+/// match's loops (BM stripes, OpenCV's loops) between its own chunks. Whichever thread runs an
+/// item, every figure of every decision must be the deterministic run's.
+TEST(Runtime, BranchPriorityLiveChangesNoFigure) {
+  const std::vector<std::string> sets = {"sim.fps=8",          "fusion.cues=both",
+                                         "sim.scene.type=box", "sim.trajectory.start_alt_m=4",
+                                         "sim.trajectory.end_alt_m=1.2", "matcher.region=true",
+                                         "source.realtime=false", "runtime.decision_deadline_ms=60000"};
+  auto det = sets, live = sets;
+  det.push_back("runtime.deterministic=true");
+  live.push_back("runtime.deterministic=false");
+  live.push_back("runtime.threads=2");
+  live.push_back("runtime.branch_priority=stereo");
+  const auto helped_before = lz::highItemsHelped();
+  const auto [a, b] = runBoth(lz::test::graphFrom("{}", det), lz::test::graphFrom("{}", live));
+  std::cout << "items of the match's loops run by the homography's thread: " << lz::highItemsHelped() - helped_before
+            << std::endl;
+  expectSameFigures(a, b, "deterministic", "live");
+  try {
+    (void)lz::test::graphFrom("{}", {"runtime.branch_priority=mono"});
+    ADD_FAILURE() << "runtime.branch_priority=mono must be rejected";
+  } catch (const lz::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("runtime.branch_priority"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(lz::test::graphFrom("{}", {}).runtime.branch_priority, "stereo");
 }
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {

@@ -71,6 +71,10 @@ struct RuntimeConfig {
   /// The heavy stages once on a synthetic frame before the first (first calls cost 30-100 ms):
   /// "live" (before a live run only) | "always" (deterministic too: lz-profile's alone pass) | "never"
   std::string warm_up = "live";
+  /// Which branch's parallel loops come first when both branches of a frame run at once: "stereo"
+  /// (the match's loops are published, and the homography takes their items between its own
+  /// chunks: lz/core/parallel_for.hpp) | "none" (each branch's loops on its own threads only)
+  std::string branch_priority = "stereo";
   std::string memory = "keep";        ///< malloc: "keep" (one arena, no trimming: no page faults in the loop) | "system" (glibc's defaults); set by lz-pipeline's and lz-profile's main
 };
 

@@ -87,6 +87,7 @@ class StereoGraph {
   LatencyMonitor& mon_;
   DecisionSink& sink_;
   const int64_t deadline_ns_;            // 0 = no deadlines (deterministic)
+  const bool stereo_first_;              // runtime.branch_priority "stereo"
   Eigen::Matrix3d R_cam0_rect_ = Eigen::Matrix3d::Identity();
   std::unique_ptr<stereo::Rectifier> rectifier_;
   std::unique_ptr<stereo::StereoMatcher> matcher_;
