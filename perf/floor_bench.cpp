@@ -1,38 +1,31 @@
-// lz_floor_bench: the p99 / critical-path ratio that the 720p graph's shape
-// reaches on this machine when every frame's work is exactly the same: the
-// floor under issue 7's "p99 within 1.3x the critical path" line.
+// lz_floor_bench: the p99 / critical-path ratio that the 720p graph's shape reaches on this machine
+// when every frame's work is exactly the same: the floor under issue 7's "p99 within 1.3x the
+// critical path" line.
 //
-// A oneTBB flow graph with the graph's shape (rectify -> {match -> cloud ->
-// grid, homography} -> join on seq -> decide), in a 2-slot arena pinned as the
-// live runner pins it (ArenaPinning, one spare worker), fed at 30 Hz by a
-// producer thread outside the arena, as the camera thread feeds the real graph.
-// Each node does a fixed number of integer operations (no memory traffic, no
-// allocation): a serial part on the node's thread, then a parallel part cut
-// into chunks run with lz::parallelFor, as the real stages run their stripes.
-// The defaults reproduce the 720p graph's stages as lz-profile measured them
-// alone on 22 Dec 2026 (latency alone, and CPU per frame):
-//   rectify     0.3 serial + 4.8 in 8 chunks   (alone 2.72 ms, the two remaps'
-//   row stripes) match       4.5 serial + 3.7 in 7 chunks   (alone 6.35 ms,
-//   CPU 8.2: resizes, speckles, stripes) cloud       1.1 serial, grid 0.74
-//   serial homography  1.9 serial + 2.3 in 4 chunks   (alone 3.05 ms, CPU 4.2:
-//   pyramid, then LK chunks)
-// (ms of this machine's fastest single-thread speed, calibrated at start).
+// A oneTBB flow graph with the graph's shape (rectify -> {match -> cloud -> grid, homography} ->
+// join on seq -> decide), in a 2-slot arena pinned as the live runner pins it (ArenaPinning, one
+// spare worker), fed at 30 Hz by a producer thread outside the arena, as the camera thread feeds
+// the real graph. Each node does a fixed amount of work (no allocation): a serial part on the
+// node's thread, then a parallel part cut into chunks run with lz::parallelFor, as the real stages
+// run their stripes. The defaults reproduce the 720p graph's stages as lz-profile measured them
+// alone on 22 Dec 2026 (latency alone, and CPU per frame), in ms of this machine's fastest
+// single-thread speed (calibrated at start):
+//   rectify     0.3 serial + 4.8 in 8 chunks  (alone 2.72 ms: the two remaps' row stripes)
+//   match       4.5 serial + 3.7 in 7 chunks  (alone 6.35 ms, CPU 8.2: resizes, speckles, stripes)
+//   cloud       1.1 serial; grid 0.74 serial
+//   homography  1.9 serial + 2.3 in 4 chunks  (alone 3.05 ms, CPU 4.2: pyramid, then LK chunks)
 //
-// As lz-profile: an alone pass first (each frame's nodes one at a time, back to
-// back), whose stage means give the critical path (rectify + max(match + cloud
-// + grid, homography)); then the live pass at 30 Hz. Counters, from one
-// iteration of 300 frames:
+// As lz-profile: an alone pass first (each frame's nodes one at a time, back to back), whose stage
+// means give the critical path (rectify + max(match + cloud + grid, homography)); then the live pass
+// at 30 Hz. Counters, from one iteration of 300 frames:
 //   cp_ms                the critical path of the alone means
 //   p50_ms, p99_ms       capture-to-decision latency of the live pass
 //   p99_over_cp          the issue's ratio (the line is 1.3)
-//   alone_p99_over_cp    the alone pass's per-frame path: its p99 over the path
-//   of the means (the
-//                        machine alone, with no branch beside another)
-// Arguments: cues 2 = both branches, 1 = the stereo branch only (no homography
-// beside it); mem 0 = integer chains (the vCPUs' availability alone), 1 =
-// sweeps over a 4 MB buffer per thread (caches and memory shared with the other
-// branch and the host). Run: build/perf/lz_floor_bench
-// [--benchmark_repetitions=3]
+//   alone_p99_over_cp    the alone pass's per-frame path: its p99 over the path of the means
+// Arguments: cues 2 = both branches, 1 = the stereo branch only (no homography beside it); mem 0 =
+// integer chains (the vCPUs' availability alone), 1 = sweeps over a 4 MB buffer per thread (caches
+// and memory shared with the other branch and the host).
+// Run: build/perf/lz_floor_bench [--benchmark_repetitions=3]
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -64,8 +57,7 @@ double msBetween(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-// A dependent chain of integer multiply-adds: a fixed count of operations, no
-// memory traffic.
+// A dependent chain of integer multiply-adds: a fixed count of operations, no memory traffic.
 uint64_t spin(uint64_t units, uint64_t x) {
   for (uint64_t i = 0; i < units; ++i) x = x * 6364136223846793005ULL + 1442695040888963407ULL;
   return x;
@@ -73,9 +65,8 @@ uint64_t spin(uint64_t units, uint64_t x) {
 
 std::atomic<uint64_t> g_sink{0};  // keeps the chains from being optimised away
 
-// The memory-bound kind: a read-modify-write sweep over this thread's 4 MB
-// buffer (a 1280x720 image of 4-byte pixels, larger than a core's L2), one unit
-// per 4-byte element.
+// The memory-bound kind: a read-modify-write sweep over this thread's 4 MB buffer (a 1280x720
+// image of 4-byte pixels, larger than a core's L2), one unit per 4-byte element.
 uint64_t sweep(uint64_t units, uint64_t x) {
   thread_local std::vector<uint32_t> buf(size_t{1} << 20, 1u);
   const size_t n = buf.size();
@@ -89,8 +80,7 @@ uint64_t sweep(uint64_t units, uint64_t x) {
 
 uint64_t work(bool memory, uint64_t units, uint64_t x) { return memory ? sweep(units, x) : spin(units, x); }
 
-// Units per ms at this thread's fastest: the best of 20 one-millisecond-ish
-// trials.
+// Units per ms at this thread's fastest: the best of 20 one-millisecond-ish trials.
 double unitsPerMs(bool memory) {
   constexpr uint64_t kTrial = 1u << 20;
   double best_ms = 1e9;
@@ -158,8 +148,7 @@ void BM_FloorGraph(benchmark::State& st) {
     return;
   }
   const Shape shape;
-  // As the live runner with runtime.threads 2: two slots for workers, one spare
-  // worker, pinned.
+  // As the live runner with runtime.threads 2: two slots for workers, one spare worker, pinned.
   tbb::global_control workers(tbb::global_control::max_allowed_parallelism, 4);
   tbb::task_arena arena(2, 0);
   lz::pipeline::ArenaPinning pinning(arena);

@@ -25,9 +25,8 @@ tbb::task_arena& machineArena() {
 
 thread_local LoopPriority t_priority = LoopPriority::kNormal;
 
-// A published kHigh loop. Items are claimed through `next`; `active` counts the
-// threads inside drain(), so that its owner returns only when none of them can
-// still call body.
+// A published kHigh loop. Items are claimed through `next`; `active` counts the threads inside
+// drain(), so that its owner returns only when none of them can still call body.
 struct HighLoop {
   const std::function<void(int, int)>* body = nullptr;
   int n = 0;
@@ -42,8 +41,7 @@ std::vector<std::shared_ptr<HighLoop>> g_open;  // guarded by g_open_mu
 std::atomic<int> g_open_count{0};
 std::atomic<unsigned long long> g_helped{0};
 
-// Runs items of h until none is left. helper: a thread that is not h's owner
-// (counted).
+// Runs items of h until none is left. helper: a thread that is not h's owner (counted).
 void drain(HighLoop& h, bool helper) {
   h.active.fetch_add(1);
   const LoopPriority saved = t_priority;
@@ -106,8 +104,7 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
           0, tasks, [&](int) { drain(*h, false); }, tbb::simple_partitioner());
     });
   });
-  // Every item is claimed; wait for the helpers still running one (at most an
-  // item each).
+  // Every item is claimed; wait for the helpers still running one (at most an item each).
   while (h->active.load() > 0) std::this_thread::yield();
   {
     std::lock_guard<std::mutex> lock(g_open_mu);

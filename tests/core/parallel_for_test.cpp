@@ -1,8 +1,7 @@
-// lz::parallelFor: every index once at every loop priority, on the caller's
-// arena (or the machine's when the caller's has one slot), serial under
-// cv::setNumThreads(1), exceptions passed on; a kYield loop's thread runs a
-// published kHigh loop's items, a kNormal one's does not. (The isolation of the
-// caller is not tested: no test here could tell it apart from TBB's stealing
+// lz::parallelFor: every index once at every loop priority, on the caller's arena (or the
+// machine's when the caller's has one slot), serial under cv::setNumThreads(1), exceptions passed
+// on; a kYield loop's thread runs a published kHigh loop's items, a kNormal one's does not.
+// (The isolation of the caller is not tested: no test here could tell it apart from TBB's stealing
 // order.)
 #include <gtest/gtest.h>
 
@@ -73,11 +72,10 @@ TEST(ParallelFor, ScopeSetsAndRestoresThePriority) {
   EXPECT_EQ(lz::currentLoopPriority(), lz::LoopPriority::kNormal);
 }
 
-// Thread A runs a kHigh loop of 4 items whose first blocks until another thread
-// has run one of the others (or `wait` has passed); thread B, in the same
-// arena, then runs a 2-item loop at priority `b`. The arena has two slots, both
-// for A and B, so no worker can take A's items: only B's thread can, between
-// its own items. Returns how many of A's items ran on B's thread.
+// Thread A runs a kHigh loop of 4 items whose first blocks until another thread has run the three
+// others (or `wait` has passed); thread B, in the same arena, then runs a 2-item loop at priority
+// `b`. The arena has two slots, both for A and B, so no worker can take A's items: only B's thread
+// can, between its own items. Returns how many of A's items ran on B's thread.
 int highItemsRunOnTheOtherThread(lz::LoopPriority b, std::chrono::milliseconds wait) {
   tbb::task_arena arena(2, 2);
   std::atomic<bool> a_started{false};
@@ -92,7 +90,7 @@ int highItemsRunOnTheOtherThread(lz::LoopPriority b, std::chrono::milliseconds w
           ran.fetch_add(1);
           if (!a_started.exchange(true)) {
             const auto until = std::chrono::steady_clock::now() + wait;
-            while (on_b.load() == 0 && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+            while (on_b.load() < 3 && std::chrono::steady_clock::now() < until) std::this_thread::yield();
             continue;
           }
           std::lock_guard<std::mutex> lock(id_mu);
@@ -120,21 +118,18 @@ int highItemsRunOnTheOtherThread(lz::LoopPriority b, std::chrono::milliseconds w
 
 TEST(ParallelFor, AYieldLoopRunsTheItemsLeftOfAHighLoop) {
   const auto before = lz::highItemsHelped();
-  // A is stuck in its first item until B helps: B's thread runs the other
-  // three.
+  // A is stuck in its first item until B helps: B's thread runs the other three.
   EXPECT_EQ(highItemsRunOnTheOtherThread(lz::LoopPriority::kYield, std::chrono::seconds(20)), 3);
   EXPECT_GE(lz::highItemsHelped() - before, 3u);
 }
 
 TEST(ParallelFor, ANormalLoopLeavesAHighLoopsItemsAlone) {
-  // The control: B's loop at kNormal never takes A's items, so A waits out its
-  // first item alone.
+  // The control: B's loop at kNormal never takes A's items, so A waits out its first item alone.
   EXPECT_EQ(highItemsRunOnTheOtherThread(lz::LoopPriority::kNormal, std::chrono::milliseconds(300)), 0);
 }
 
 TEST(ParallelFor, RunsInTheCallersArena) {
-  // An arena bigger than the machine's, so that it cannot be mistaken for a
-  // default one.
+  // An arena bigger than the machine's, so that it cannot be mistaken for a default one.
   const int slots = tbb::info::default_concurrency() + 1;
   tbb::task_arena arena(slots);
   std::vector<int> seen;
