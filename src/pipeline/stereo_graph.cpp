@@ -43,6 +43,7 @@ template <class Out, class Work>
 void runStage(const StageFault& fault, LatencyMonitor& mon, int64_t deadline_ns, Stage s, Out& out, Work&& work) {
   const int64_t t0 = steadyNowNs();
   const int64_t cpu0 = threadCpuNs();
+  const int64_t faults0 = threadPageFaults();
   mon.enter(s);
   if (out.hdr.error.empty() && deadline_ns > 0 && t0 > out.hdr.t_ns + deadline_ns) {
     out.hdr.error = "expired";
@@ -61,7 +62,9 @@ void runStage(const StageFault& fault, LatencyMonitor& mon, int64_t deadline_ns,
       mon.error(s, fmt::format("frame {}: {}", out.hdr.seq, e.what()));
     }
   }
-  mon.leave(s, t0, steadyNowNs(), nsToMs(threadCpuNs() - cpu0), static_cast<int64_t>(out.hdr.seq));
+  const int64_t faults1 = threadPageFaults();
+  mon.leave(s, t0, steadyNowNs(), nsToMs(threadCpuNs() - cpu0), static_cast<int64_t>(out.hdr.seq),
+            faults0 >= 0 && faults1 >= 0 ? faults1 - faults0 : -1);
 }
 
 }  // namespace

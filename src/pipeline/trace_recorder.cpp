@@ -56,6 +56,7 @@ std::string TraceRecorder::json() const {
                                  : "track " + std::to_string(s.track);
     nlohmann::json args = {{"seq", s.seq}};
     if (s.cpu_ns >= 0) args["cpu_ms"] = static_cast<double>(s.cpu_ns) * 1e-6;
+    if (s.faults >= 0) args["faults"] = s.faults;
     events.push_back({{"ph", "X"},
                       {"pid", 1},
                       {"tid", s.track},

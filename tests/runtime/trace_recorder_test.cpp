@@ -20,7 +20,7 @@ TEST(TraceRecorder, SlicesLandOnTheirTracksWithSeqAndRelativeTimes) {
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&rec, t] {
-      for (int i = 0; i < 100; ++i) rec.add({t % 2, 1'000'000'000 + (t * 100 + i) * 1000, 500, t * 100 + i, 400});
+      for (int i = 0; i < 100; ++i) rec.add({t % 2, 1'000'000'000 + (t * 100 + i) * 1000, 500, t * 100 + i, 400, i % 3});
     });
   }
   for (auto& th : threads) th.join();
@@ -40,6 +40,7 @@ TEST(TraceRecorder, SlicesLandOnTheirTracksWithSeqAndRelativeTimes) {
     EXPECT_EQ(e["tid"], (seq / 100) % 2) << "thread t wrote seq t*100+i on track t%2";
     EXPECT_DOUBLE_EQ(e["dur"].get<double>(), 0.5);  // 500 ns in microseconds
     EXPECT_DOUBLE_EQ(e["args"]["cpu_ms"].get<double>(), 0.0004);
+    EXPECT_EQ(e["args"]["faults"].get<int>(), (seq % 100) % 3) << "the slice's page faults";
     EXPECT_EQ(e["name"], std::string(e["tid"] == 0 ? "rectify" : "match") + " #" + std::to_string(seq));
     min_ts = std::min(min_ts, e["ts"].get<double>());
   }
@@ -57,6 +58,7 @@ TEST(TraceRecorder, MemoryIsBoundedAndBadPathsNameTheFile) {
   for (const auto& e : j["traceEvents"]) {
     if (e["ph"] == "X") {
       EXPECT_FALSE(e["args"].contains("cpu_ms")) << "not measured";
+      EXPECT_FALSE(e["args"].contains("faults")) << "not measured";
     }
   }
   const auto dir = std::filesystem::temp_directory_path() / "lz_trace_test";

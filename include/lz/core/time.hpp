@@ -2,6 +2,7 @@
 // Time helpers. All lz timestamps are int64 nanoseconds.
 //  - t_ns on graph payloads: std::chrono::steady_clock at capture (host clock).
 //  - t_sensor_ns: the sensor's own clock (simulator time, EuRoC stamps); used for IMU lookup.
+#include <sys/resource.h>
 #include <time.h>
 
 #include <chrono>
@@ -22,6 +23,15 @@ inline int64_t threadCpuNs() {
   timespec ts{};
   if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+/// Page faults taken by the calling thread so far, minor and major (getrusage RUSAGE_THREAD; -1 if
+/// unavailable). On a VM a minor fault costs microseconds: a stage that touches memory it has not
+/// touched before pays them on the critical path.
+inline int64_t threadPageFaults() {
+  rusage ru{};
+  if (getrusage(RUSAGE_THREAD, &ru) != 0) return -1;
+  return static_cast<int64_t>(ru.ru_minflt) + static_cast<int64_t>(ru.ru_majflt);
 }
 
 constexpr int64_t msToNs(double ms) { return static_cast<int64_t>(ms * 1e6); }

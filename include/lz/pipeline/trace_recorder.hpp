@@ -22,6 +22,7 @@ class TraceRecorder {
     int64_t dur_ns = 0;
     int64_t seq = -1;        ///< frame seq (-1 = none)
     int64_t cpu_ns = -1;     ///< CPU time of the calling thread during the slice (-1 = not measured)
+    int64_t faults = -1;     ///< page faults the calling thread took during the slice (-1 = not measured)
   };
 
   /// track_names[i] names track i (e.g. the stage names); max_events bounds memory.
