@@ -96,13 +96,19 @@ int main(int argc, char** argv) {
     // Before any OpenCV call and any other thread (setParallelForBackend is not thread-safe).
     lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
     // Before any other thread too (M_ARENA_MAX holds for arenas created later).
-    if (const auto heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory); !heap.applied) {
+    const auto heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory);
+    if (!heap.applied) {
       std::cerr << "lz: warning: runtime.memory '" << cfg.runtime.memory << "' not applied: " << heap.detail << std::endl;
     }
 
     if (cfg.source.type == "sim") std::cerr << "lz: rendering the simulated descent ahead into memory..." << std::endl;
     auto source = lz::pipeline::makeSource(cfg);
     std::cerr << "lz: source: " << source->describe() << std::endl;
+    // After the source's own memory (the simulator renders ahead), before the graph's.
+    if (heap.applied && cfg.runtime.memory == "keep" && cfg.runtime.prefault_mb > 0) {
+      const size_t mb = lz::pipeline::prefaultHeap(static_cast<size_t>(cfg.runtime.prefault_mb) << 20) >> 20;
+      std::cerr << "lz: runtime.prefault_mb: the heap grew by " << mb << " MB of touched memory" << std::endl;
+    }
     std::unique_ptr<lz::pipeline::FlightRecorder> recorder;
     if (!cfg.outputs.flight_log.empty()) {
       recorder = std::make_unique<lz::pipeline::FlightRecorder>(lz::pipeline::FlightRecorderConfig{

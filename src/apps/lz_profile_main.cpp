@@ -49,8 +49,11 @@ double processCpuS() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner) {
+/// prefault_bytes: lz::pipeline::prefaultHeap after the source has rendered, before the graph runs
+/// (runtime.prefault_mb when runtime.memory "keep" was applied, else 0), outside the CPU count.
+Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner, size_t prefault_bytes) {
   auto source = lz::pipeline::makeSource(cfg);  // the simulator renders ahead here, outside the CPU count
+  if (prefault_bytes > 0) lz::pipeline::prefaultHeap(prefault_bytes);
   Pass p;
   const double cpu0 = processCpuS();
   const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
@@ -100,6 +103,9 @@ int main(int argc, char** argv) {
     lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
     // Before any other thread too (M_ARENA_MAX holds for arenas created later).
     const lz::pipeline::HeapPolicyResult heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory);
+    const size_t prefault_bytes = heap.applied && cfg.runtime.memory == "keep" && cfg.runtime.prefault_mb > 0
+                                      ? static_cast<size_t>(cfg.runtime.prefault_mb) << 20
+                                      : 0;
     const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
 
     // 1. Alone.
@@ -114,7 +120,7 @@ int main(int argc, char** argv) {
     lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
     alone.monitor().setTrace(&alone_trace);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one node at a time)..." << std::endl;
-    const Pass alone_pass = runPass(alone_lat_cfg, alone);
+    const Pass alone_pass = runPass(alone_lat_cfg, alone, prefault_bytes);
     const LatencyMonitor& a = alone.monitor();
     lz::pipeline::StageMs mean_ms{};
     for (int i = 0; i < LatencyMonitor::kStages; ++i) mean_ms[static_cast<size_t>(i)] = meanMs(a, static_cast<Stage>(i));
@@ -137,7 +143,7 @@ int main(int argc, char** argv) {
       const int cv_threads = cv::getNumThreads();
       cv::setNumThreads(1);
       lz::pipeline::PipelineRunner serial(alone_cfg);
-      const Pass pass = runPass(alone_cfg, serial);
+      const Pass pass = runPass(alone_cfg, serial, prefault_bytes);
       cv::setNumThreads(cv_threads);
       return pass.decisions > 0 ? 1000.0 * pass.cpu_s / static_cast<double>(pass.decisions) : 0.0;
     };
@@ -156,7 +162,7 @@ int main(int argc, char** argv) {
     if (!trace_path.empty()) live.monitor().setTrace(&trace);
     std::cerr << "lz-profile: live pass (" << frames << " frames at " << rate_hz << " Hz, " << cfg.runtime.threads
               << " threads)..." << std::endl;
-    const Pass p = runPass(cfg, live);
+    const Pass p = runPass(cfg, live, prefault_bytes);
     const LatencyMonitor& m = live.monitor();
     const double throughput = p.elapsed_s > 0 ? static_cast<double>(p.decisions) / p.elapsed_s : 0.0;
 
@@ -172,10 +178,12 @@ int main(int argc, char** argv) {
     const std::string pinned = cfg.runtime.pin_threads
                                    ? " (pinned: " + lz::pipeline::pinPlan(cfg.runtime.threads, lz::pipeline::allowedCpus()) + ")"
                                    : std::string();
-    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads{}, cues {}, memory {} ({}{})\n",
+    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads{}, cues {}, memory {} ({}{}{})\n",
                              graph_file.empty() ? "(built-in)" : graph_file, cfg.source.type, frames, rate_hz,
                              cfg.runtime.threads, pinned, cfg.fusion.cues, cfg.runtime.memory, heap.applied ? "" : "not applied: ",
-                             heap.detail);
+                             heap.detail,
+                             prefault_bytes > 0 ? fmt::format(", {} MB prefaulted before each pass", prefault_bytes >> 20)
+                                                : std::string());
     std::cout << fmt::format("{:<11} {:>9} | {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6}   (ms; cpu = node thread)\n",
                              "node", "alone", "count", "p50", "p90", "p99", "max", "cpu/run", "max_q");
     for (int i = 0; i < LatencyMonitor::kStages; ++i) {

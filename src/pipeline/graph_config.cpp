@@ -204,6 +204,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
              "run the heavy stages once on a synthetic frame first: before a live run, always, or never");
     c.choice("branch_priority", r.branch_priority, {"stereo", "none"},
              "both branches at once: the match's parallel loops first, the homography helps between its chunks (stereo), or none");
+    c.field("prefault_mb", r.prefault_mb, 0, 65536,
+            "memory keep: grow the heap by this much touched memory before the graph runs (0 = off)");
     c.choice("memory", r.memory, {"keep", "system"},
              "malloc keeps what it touched, one arena for all threads (keep: no page faults in the loop) or glibc's defaults (system)");
   });

@@ -6,6 +6,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cstdlib>
+#include <vector>
+
 namespace lz::pipeline {
 
 HeapPolicyResult useHeapPolicy(const std::string& name) {
@@ -39,6 +43,24 @@ HeapPolicyResult useHeapPolicy(const std::string& name) {
   r.detail = "not glibc: malloc left as it is";
 #endif
   return r;
+}
+
+size_t prefaultHeap(size_t bytes) {
+  constexpr size_t kBlock = 8u << 20;
+  constexpr size_t kPage = 4096;
+  std::vector<void*> blocks;
+  size_t touched = 0;
+  while (touched < bytes) {
+    const size_t n = std::min(kBlock, bytes - touched);
+    auto* p = static_cast<volatile char*>(std::malloc(n));
+    if (!p) break;
+    for (size_t i = 0; i < n; i += kPage) p[i] = 0;
+    blocks.push_back(const_cast<char*>(p));
+    touched += n;
+  }
+  // Freed in reverse, so that they coalesce into the heap's top chunk (kept: no trimming).
+  for (auto it = blocks.rbegin(); it != blocks.rend(); ++it) std::free(*it);
+  return touched;
 }
 
 }  // namespace lz::pipeline

@@ -147,6 +147,9 @@ TEST(GraphConfig, OutOfRangeNamesKeyAndRange) {
   EXPECT_NE(errorOf("matcher: {block_size: 16}").find("odd"), std::string::npos);
   EXPECT_NE(errorOf("footprint: {max_slope_deg: -3}").find("footprint.max_slope_deg"), std::string::npos);
   EXPECT_NE(errorOf("runtime: {max_in_flight: 0}").find("runtime.max_in_flight"), std::string::npos);
+  const std::string pf = errorOf("runtime: {prefault_mb: -1}");
+  EXPECT_NE(pf.find("runtime.prefault_mb"), std::string::npos) << pf;
+  EXPECT_NE(pf.find("[0, 65536]"), std::string::npos) << pf;
 }
 
 TEST(GraphConfig, MalformedYamlNamesLine) {

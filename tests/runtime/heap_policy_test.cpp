@@ -6,6 +6,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 
@@ -93,6 +95,37 @@ TEST(HeapPolicy, SystemDefaultsFaultFreedMemoryInAgain) {
   EXPECT_EQ(code & 2, 0) << "the first touch must fault";
   EXPECT_EQ(code & 4, 0) << "glibc's defaults were expected to unmap the freed block";
   EXPECT_EQ(code & 8, 0) << "glibc's defaults were expected to give a new thread fresh memory";
+}
+
+/// In a child (fresh state): "keep", then prefault_mb's prefaultHeap of `prefault` bytes, then the
+/// faults of one fresh block; reported through the exit code (the faults / 64, capped at 250).
+int faultsAfterPrefaultInAChild(size_t prefault) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    if (!useHeapPolicy("keep").applied) _exit(255);
+    if (prefault > 0 && lz::pipeline::prefaultHeap(prefault) != prefault) _exit(254);
+    const long f = faultsOfOneBlock();
+    std::printf("prefault %zu MB: %ld pages; faults %ld\n", prefault >> 20, kPages, f);
+    std::fflush(stdout);
+    _exit(static_cast<int>(std::min(250L, std::max(0L, f) / 64)));
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+TEST(HeapPolicy, PrefaultedHeapServesTheNextBlocksWithoutPageFaults) {
+  if (kSanitizer) GTEST_SKIP() << "under a sanitizer the allocator is the sanitizer's";
+  const int without = faultsAfterPrefaultInAChild(0);
+  const int with = faultsAfterPrefaultInAChild(32u << 20);
+  ASSERT_GE(without, 0);
+  ASSERT_LT(without, 254) << "the child could not apply keep or prefault";
+  ASSERT_GE(with, 0);
+  ASSERT_LT(with, 254) << "the child could not apply keep or prefault";
+  EXPECT_GT(without * 64, kPages / 2) << "without a prefault the fresh block must fault (else this measures nothing)";
+  EXPECT_LT(with * 64, kPages / 20) << "the prefaulted 32 MB did not serve the 24 MB block";
+  EXPECT_EQ(lz::pipeline::prefaultHeap(0), 0u);
 }
 
 TEST(HeapPolicy, UnknownNameIsRefusedAndChangesNothing) {

@@ -75,6 +75,9 @@ struct RuntimeConfig {
   /// (the match's loops are published, and the homography takes their items between its own
   /// chunks: lz/core/parallel_for.hpp) | "none" (each branch's loops on its own threads only)
   std::string branch_priority = "stereo";
+  /// With memory "keep" (lz-pipeline, lz-profile): the heap grows by this many MB of touched
+  /// memory before the graph runs, so its buffers do not fault in (lz/pipeline/heap_policy.hpp)
+  int prefault_mb = 64;
   std::string memory = "keep";        ///< malloc: "keep" (one arena, no trimming: no page faults in the loop) | "system" (glibc's defaults); set by lz-pipeline's and lz-profile's main
 };
 

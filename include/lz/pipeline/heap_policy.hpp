@@ -30,4 +30,15 @@ struct HeapPolicyResult {
 /// Applies the policy named by runtime.memory ("keep" | "system").
 HeapPolicyResult useHeapPolicy(const std::string& name);
 
+/// Under "keep" (applied): grows the heap by `bytes` of touched memory and frees it again, so that
+/// the graph's buffers are carved from pages that are already mapped (runtime.prefault_mb). Why:
+/// the heap's high-water mark still rose during a run (the simulator's frames, the passes of
+/// lz-profile and the graph's own buffers interleave), and a node that touched memory past it paid
+/// the faults on the critical path: cloud 50-222 faults (2-3 ms against 1.1) in a 30 fps run, the
+/// first region frame's match 1077 (17.6 ms against 6). Call it after the source has rendered
+/// ahead and before the graph runs. Takes blocks of 8 MB (under "keep"'s mmap threshold, so they
+/// come from the heap and stay there when freed). Returns the bytes touched (0 when bytes is 0 or
+/// malloc failed). Any thread; never exits.
+size_t prefaultHeap(size_t bytes);
+
 }  // namespace lz::pipeline
