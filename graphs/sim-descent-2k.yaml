@@ -22,3 +22,6 @@ runtime:
   threads: 2
   max_in_flight: 2   # at 2K one frame's stereo chain (~80 ms live) is longer than the frame period: overlap two
   decision_deadline_ms: 150
+  # The 2K frames' buffers are 3x the 720p ones: with the default 64 MB a 15 fps lz-profile run still
+  # took 5362 page faults in its live slices (cloud 3034, match 2324; 40 slices with 20 or more).
+  prefault_mb: 256
