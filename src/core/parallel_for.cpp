@@ -88,6 +88,27 @@ void runInArena(const std::function<void()>& run) {
   }
 }
 
+// Takes h out of the published list when the loop ends, however it ends: no item starts after
+// that, and helpers still inside one are waited for (they hold body, which lives in the caller).
+class Unpublish {
+ public:
+  explicit Unpublish(std::shared_ptr<HighLoop> h) : h_(std::move(h)) {}
+  ~Unpublish() {
+    h_->next.store(h_->n);
+    while (h_->active.load() > 0) std::this_thread::yield();  // at most an item each
+    {
+      std::lock_guard<std::mutex> lock(g_open_mu);
+      g_open.erase(std::find(g_open.begin(), g_open.end(), h_));
+    }
+    g_open_count.fetch_sub(1, std::memory_order_release);
+  }
+  Unpublish(const Unpublish&) = delete;
+  Unpublish& operator=(const Unpublish&) = delete;
+
+ private:
+  std::shared_ptr<HighLoop> h_;
+};
+
 void runHigh(int n, const std::function<void(int, int)>& body) {
   auto h = std::make_shared<HighLoop>();
   h->body = &body;
@@ -97,20 +118,15 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
     g_open.push_back(h);
   }
   g_open_count.fetch_add(1, std::memory_order_release);
-  runInArena([&] {
-    tbb::this_task_arena::isolate([&] {
-      const int tasks = std::min(n, tbb::this_task_arena::max_concurrency());
-      tbb::parallel_for(
-          0, tasks, [&](int) { drain(*h, false); }, tbb::simple_partitioner());
-    });
-  });
-  // Every item is claimed; wait for the helpers still running one (at most an item each).
-  while (h->active.load() > 0) std::this_thread::yield();
   {
-    std::lock_guard<std::mutex> lock(g_open_mu);
-    g_open.erase(std::find(g_open.begin(), g_open.end(), h));
+    const Unpublish unpublish(h);
+    runInArena([&] {
+      tbb::this_task_arena::isolate([&] {
+        const int tasks = std::min(n, tbb::this_task_arena::max_concurrency());
+        tbb::parallel_for(0, tasks, [&](int) { drain(*h, false); }, tbb::simple_partitioner());
+      });
+    });
   }
-  g_open_count.fetch_sub(1, std::memory_order_release);
   if (h->error) std::rethrow_exception(h->error);
 }
 
