@@ -105,8 +105,8 @@ int main(int argc, char** argv) {
     auto source = lz::pipeline::makeSource(cfg);
     std::cerr << "lz: source: " << source->describe() << std::endl;
     // After the source's own memory (the simulator renders ahead), before the graph's.
-    if (heap.applied && cfg.runtime.memory == "keep" && cfg.runtime.prefault_mb > 0) {
-      const size_t mb = lz::pipeline::prefaultHeap(static_cast<size_t>(cfg.runtime.prefault_mb) << 20) >> 20;
+    if (const size_t bytes = lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb); bytes > 0) {
+      const size_t mb = lz::pipeline::prefaultHeap(bytes) >> 20;
       std::cerr << "lz: runtime.prefault_mb: the heap grew by " << mb << " MB of touched memory" << std::endl;
     }
     std::unique_ptr<lz::pipeline::FlightRecorder> recorder;

@@ -103,9 +103,7 @@ int main(int argc, char** argv) {
     lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
     // Before any other thread too (M_ARENA_MAX holds for arenas created later).
     const lz::pipeline::HeapPolicyResult heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory);
-    const size_t prefault_bytes = heap.applied && cfg.runtime.memory == "keep" && cfg.runtime.prefault_mb > 0
-                                      ? static_cast<size_t>(cfg.runtime.prefault_mb) << 20
-                                      : 0;
+    const size_t prefault_bytes = lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb);
     const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
 
     // 1. Alone.

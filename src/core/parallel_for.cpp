@@ -142,12 +142,14 @@ unsigned long long highItemsHelped() { return g_helped.load(std::memory_order_re
 void parallelFor(int n, const std::function<void(int begin, int end)>& body) {
   if (n <= 0) return;
   const LoopPriority p = t_priority;
+  // A kYield item: what is left of the published high loops first.
+  const auto yield_item = [&](int i) {
+    helpHighLoops();
+    body(i, i + 1);
+  };
   if (n == 1 || cv::getNumThreads() <= 1) {
     if (p == LoopPriority::kYield) {
-      for (int i = 0; i < n; ++i) {
-        helpHighLoops();
-        body(i, i + 1);
-      }
+      for (int i = 0; i < n; ++i) yield_item(i);
       return;
     }
     body(0, n);
@@ -160,13 +162,7 @@ void parallelFor(int n, const std::function<void(int begin, int end)>& body) {
   runInArena([&] {
     tbb::this_task_arena::isolate([&] {
       if (p == LoopPriority::kYield) {
-        tbb::parallel_for(
-            0, n,
-            [&](int i) {
-              helpHighLoops();
-              body(i, i + 1);
-            },
-            tbb::simple_partitioner());
+        tbb::parallel_for(0, n, yield_item, tbb::simple_partitioner());
       } else {
         tbb::parallel_for(tbb::blocked_range<int>(0, n),
                           [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });

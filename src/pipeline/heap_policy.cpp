@@ -39,10 +39,15 @@ HeapPolicyResult useHeapPolicy(const std::string& name) {
     }
   }
   if (r.applied) r.detail = "one malloc arena, no trimming, blocks up to 32 MB from the heap";
+  r.keep = r.applied;
 #else
   r.detail = "not glibc: malloc left as it is";
 #endif
   return r;
+}
+
+size_t prefaultBytes(const HeapPolicyResult& heap, int prefault_mb) {
+  return heap.keep && prefault_mb > 0 ? static_cast<size_t>(prefault_mb) << 20 : 0;
 }
 
 size_t prefaultHeap(size_t bytes) {

@@ -61,6 +61,7 @@ TEST(HeapPolicy, KeepReusesTouchedMemoryOnAnyThreadWithoutPageFaults) {
   const auto r = useHeapPolicy("keep");
   ASSERT_TRUE(r.known);
   ASSERT_TRUE(r.applied) << r.detail;
+  EXPECT_TRUE(r.keep);
   const Faults f = measure();
   std::printf("keep: %ld pages; faults first %ld, again %ld, on a new thread %ld\n", kPages, f.first, f.again,
               f.other_thread);
@@ -126,11 +127,20 @@ TEST(HeapPolicy, PrefaultedHeapServesTheNextBlocksWithoutPageFaults) {
   EXPECT_GT(without * 64, kPages / 2) << "without a prefault the fresh block must fault (else this measures nothing)";
   EXPECT_LT(with * 64, kPages / 20) << "the prefaulted 32 MB did not serve the 24 MB block";
   EXPECT_EQ(lz::pipeline::prefaultHeap(0), 0u);
+  // Only an applied "keep" asks for a prefault.
+  lz::pipeline::HeapPolicyResult keep;
+  keep.known = keep.applied = keep.keep = true;
+  EXPECT_EQ(lz::pipeline::prefaultBytes(keep, 64), size_t{64} << 20);
+  EXPECT_EQ(lz::pipeline::prefaultBytes(keep, 0), 0u);
+  lz::pipeline::HeapPolicyResult system;
+  system.known = system.applied = true;
+  EXPECT_EQ(lz::pipeline::prefaultBytes(system, 64), 0u);
 }
 
 TEST(HeapPolicy, UnknownNameIsRefusedAndChangesNothing) {
   const auto r = useHeapPolicy("mlock");
   EXPECT_FALSE(r.known);
+  EXPECT_FALSE(r.keep);
   EXPECT_FALSE(r.applied);
 }
 

@@ -24,6 +24,7 @@ namespace lz::pipeline {
 struct HeapPolicyResult {
   bool known = false;    ///< the name was "keep" or "system"
   bool applied = false;  ///< every mallopt call took it ("system": nothing to apply, true)
+  bool keep = false;     ///< "keep" was applied (the heap keeps what it touched: prefaultHeap helps)
   std::string detail;    ///< what was set, or which setting the allocator refused (a sanitizer's, another libc)
 };
 
@@ -40,5 +41,8 @@ HeapPolicyResult useHeapPolicy(const std::string& name);
 /// come from the heap and stay there when freed). Returns the bytes touched (0 when bytes is 0 or
 /// malloc failed). Any thread; never exits.
 size_t prefaultHeap(size_t bytes);
+
+/// runtime.prefault_mb in bytes when `heap` is an applied "keep", else 0 (nothing to prefault).
+size_t prefaultBytes(const HeapPolicyResult& heap, int prefault_mb);
 
 }  // namespace lz::pipeline
