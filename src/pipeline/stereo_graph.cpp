@@ -204,10 +204,10 @@ double StereoGraph::heightAt(int64_t t_sensor_ns) const {
   return h;
 }
 
-std::vector<cv::Point2f> StereoGraph::footprintPolygon(int64_t t_sensor_ns, double margin_m) const {
+std::vector<cv::Point2f> StereoGraph::footprintPolygon(const FrameHeader& hdr, double margin_m) const {
   const int64_t tol = msToNs(cfg_.imu.attitude_tolerance_ms);
-  const auto q = attitude_.at(t_sensor_ns, tol, tol);
-  const double h = heightAt(t_sensor_ns);
+  const auto q = attitude_.at(hdr.t_sensor_ns, tol, tol);
+  const double h = hdr.footprint_height_m;
   if (!q || !std::isfinite(h)) return {};
   return terrain::footprintRegion(rectifier_->geometry().K, levelFromRect(*q, R_cam0_rect_), h,
                                   0.5 * cfg_.footprint.size_m + margin_m);
@@ -223,6 +223,7 @@ void StereoGraph::build() {
         mon_.enterGraph();
         RectifiedMsg m;
         m.hdr = headerOf(f);
+        m.hdr.footprint_height_m = heightAt(f.t_sensor_ns);
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Rectify, m, [&](RectifiedMsg& out) {
           if (!f.left || !f.right || f.left->empty() || f.right->empty()) throw std::runtime_error("empty image");
           auto l = std::make_shared<cv::Mat>(), r = std::make_shared<cv::Mat>();
@@ -241,11 +242,11 @@ void StereoGraph::build() {
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Match, m, [&](DisparityMsg& out) {
           // The critical branch: its loops are published for the homography to help with.
           const lz::LoopPriorityScope priority(stereo_first_ ? lz::LoopPriority::kHigh : lz::LoopPriority::kNormal);
-          // Band hint: the last frame's footprint height, else the autopilot's altitude
-          // (mavlink.altitude_hint), else the source's altitude (sim, replay).
+          // Band hint: the footprint height known when this frame was rectified, else the
+          // autopilot's altitude (mavlink.altitude_hint), else the source's altitude (sim, replay).
           double hint = std::numeric_limits<double>::quiet_NaN();
           if (cfg_.matcher.band.enabled) {
-            hint = heightAt(in.hdr.t_sensor_ns);
+            hint = in.hdr.footprint_height_m;
             if (!std::isfinite(hint) && altitude_hint_) hint = altitude_hint_(in.hdr.t_sensor_ns);
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
@@ -258,7 +259,7 @@ void StereoGraph::build() {
             return std::move(b.disparity);
           };
           if (region_) {
-            // The footprint region from the last grid run's height and this frame's attitude, as the
+            // The footprint region from the height in the frame's header and its attitude, as the
             // homography node's; unknown (the first frames) = the coarse pass alone. Close to the
             // ground, the coarse pass alone (region_close_min_box_px), or the whole image at full
             // resolution (the region covers most of it): on the altitude's disparity band, when the
@@ -266,7 +267,7 @@ void StereoGraph::build() {
             stereo::RegionMatch::WholeImage whole;
             if (cfg_.matcher.band.enabled) whole = banded;
             auto res = region_->compute(*in.left_rect, *in.right_rect,
-                                        footprintPolygon(in.hdr.t_sensor_ns, cfg_.matcher.region.margin_m), whole);
+                                        footprintPolygon(in.hdr, cfg_.matcher.region.margin_m), whole);
             if (res.used_region) {
               mon_.region_frames.fetch_add(1, std::memory_order_relaxed);
               if (res.fine_scale < 1.0) mon_.region_scaled_frames.fetch_add(1, std::memory_order_relaxed);
@@ -352,11 +353,11 @@ void StereoGraph::build() {
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
           // The shorter branch: between its chunks it runs what is left of the match's loops.
           const lz::LoopPriorityScope priority(stereo_first_ ? lz::LoopPriority::kYield : lz::LoopPriority::kNormal);
-          // The footprint region: the last grid run's camera height and this frame's attitude (the
-          // stereo branch runs beside this node, so its height for this frame is not known yet).
+          // The footprint region: the camera height in the frame's header (found before this frame
+          // was rectified, as the match's) and this frame's attitude.
           std::vector<cv::Point2f> region;
           if (cfg_.fusion.mono_region == "footprint") {
-            region = footprintPolygon(in.hdr.t_sensor_ns, cfg_.fusion.mono_region_margin_m);
+            region = footprintPolygon(in.hdr, cfg_.fusion.mono_region_margin_m);
           }
           auto r = std::make_shared<mono::HomographyResult>(
               mono_cue_->process(*in.left_rect, in.hdr.t_sensor_ns, region.empty() ? nullptr : &region));
@@ -514,13 +515,20 @@ void StereoGraph::build() {
 
   const std::string& cues = cfg_.fusion.cues;
   tbb::flow::make_edge(*frame_in_, *rectify_);
+  // The homography's edge is made before the match's on purpose. When rectify's output reaches two
+  // successors, oneTBB spawns the task of the earlier-registered one (to be stolen) and runs the
+  // later one's next on the same thread (broadcast_cache::try_put_task and combine_tasks in
+  // oneapi/tbb/flow_graph.h). So the thread that rectified goes straight on with the critical branch,
+  // match -> cloud -> grid, and the homography waits for the other worker: when that worker came
+  // late (a vCPU preempted), the match had waited behind the whole homography, 3.6 ms in the worst
+  // frames (Runtime.RectifyThreadGoesOnWithTheMatch).
+  if (cues != "stereo") tbb::flow::make_edge(*rectify_, *homography_);
   if (cues != "mono") {
     tbb::flow::make_edge(*rectify_, *match_);
     tbb::flow::make_edge(*match_, *cloud_node_);
     tbb::flow::make_edge(*cloud_node_, *grid_node_);
     if (!cfg_.outputs.overlay_dir.empty()) tbb::flow::make_edge(*grid_node_, *overlay_);
   }
-  if (cues != "stereo") tbb::flow::make_edge(*rectify_, *homography_);
   if (cues == "both") {
     join_ = std::make_unique<tbb::flow::join_node<Joined, tbb::flow::key_matching<uint64_t>>>(
         g_, [](const VerdictMsg& v) { return v.hdr.seq; }, [](const MonoMsg& m) { return m.hdr.seq; });

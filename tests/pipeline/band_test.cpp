@@ -8,13 +8,17 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <iterator>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "lz/core/error.hpp"
 #include "lz/core/parallel_for.hpp"
+#include "lz/pipeline/latency_monitor.hpp"
 #include "lz/pipeline/runner.hpp"
+#include "lz/pipeline/trace_recorder.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -264,6 +268,49 @@ TEST(Runtime, BranchPriorityLiveChangesNoFigure) {
     EXPECT_NE(std::string(e.what()).find("runtime.branch_priority"), std::string::npos) << e.what();
   }
   EXPECT_EQ(lz::test::graphFrom("{}", {}).runtime.branch_priority, "stereo");
+}
+
+/// Live with one worker: the thread that rectified a frame runs its match next, and the homography
+/// waits in the deque for a thread (lz/pipeline/stereo_graph.cpp, where the two edges are made).
+/// With the match's edge made first, oneTBB ran the homography first on that thread, and the match
+/// waited behind it in every frame of this test.
+TEST(Runtime, RectifyThreadGoesOnWithTheMatch) {
+  const auto cfg = lz::test::graphFrom(
+      "{}", {"sim.fps=8", "fusion.cues=both", "sim.scene.type=box", "sim.trajectory.start_alt_m=4",
+             "sim.trajectory.end_alt_m=1.2", "source.realtime=false", "runtime.decision_deadline_ms=60000",
+             "runtime.deterministic=false", "runtime.threads=1"});
+  auto src = lz::pipeline::makeSource(cfg);
+  lz::pipeline::PipelineRunner runner(cfg);
+  lz::pipeline::TraceRecorder trace(lz::pipeline::LatencyMonitor::traceTracks());
+  runner.monitor().setTrace(&trace);
+  size_t decisions = 0;
+  runner.run(*src, [&](const DecisionRecord&) { ++decisions; }, nullptr);
+  runner.monitor().setTrace(nullptr);
+  using lz::pipeline::Stage;
+  struct Starts {
+    int64_t match = -1, grid_end = -1, homography = -1;
+  };
+  std::map<int64_t, Starts> frames;
+  for (const auto& s : trace.slices()) {
+    if (s.seq < 0) continue;
+    Starts& f = frames[s.seq];
+    if (s.track == static_cast<int>(Stage::Match)) f.match = s.start_ns;
+    if (s.track == static_cast<int>(Stage::Grid)) f.grid_end = s.start_ns + s.dur_ns;
+    if (s.track == static_cast<int>(Stage::Homography)) f.homography = s.start_ns;
+  }
+  // The last frame is left out: once the source has ended, the caller's thread waits for the graph
+  // inside it and may take the homography beside the match.
+  if (!frames.empty()) frames.erase(std::prev(frames.end()));
+  size_t checked = 0;
+  for (const auto& [seq, f] : frames) {
+    if (f.match < 0 || f.grid_end < 0 || f.homography < 0) continue;
+    ++checked;
+    EXPECT_LT(f.match, f.homography) << "frame " << seq << ": the homography ran before the match";
+    EXPECT_LE(f.grid_end, f.homography) << "frame " << seq << ": the stereo branch did not run to its end first";
+  }
+  std::cout << checked << " frames with both branches traced, " << decisions << " decisions" << std::endl;
+  EXPECT_GE(checked, decisions / 2) << "too few frames had both branches in the trace";
+  EXPECT_GT(checked, 10u);
 }
 
 void expectCoarseMonoGridChangesNoFusedDecision(const std::string& scene, lz::Decision expected_last) {

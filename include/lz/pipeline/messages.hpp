@@ -3,6 +3,7 @@
 // stage mutates another's data. Every payload carries the frame header; a stage that fails on a
 // frame sets header.error and passes the frame on, so the decision says why.
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
@@ -23,6 +24,10 @@ struct FrameHeader {
   FrameTruth truth;
   std::string error;         ///< non-empty: an earlier stage failed on this frame
   bool inject_stage_fault = false;  ///< fault injection: faults.stage throws or stalls on this frame
+  /// The camera height over the footprint (m) that the latest grid run had found when this frame
+  /// entered rectify; NaN = none yet, or too old for this frame. Both branches place the footprint
+  /// region from this one value, so which of them runs first changes no figure.
+  double footprint_height_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// rectify -> match

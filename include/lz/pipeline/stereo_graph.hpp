@@ -79,9 +79,9 @@ class StereoGraph {
   using ImuIn = tbb::flow::async_node<tbb::flow::continue_msg, ImuSample>;
   using Joined = std::tuple<VerdictMsg, MonoMsg>;  // decide's input; a cue that is off leaves its part empty
   void build();
-  /// The footprint (half side + margin_m) in the rectified left image, from the last grid run's
-  /// height and the attitude at t_sensor_ns; empty while either is unknown. Thread-safe.
-  std::vector<cv::Point2f> footprintPolygon(int64_t t_sensor_ns, double margin_m) const;
+  /// The footprint (half side + margin_m) in the rectified left image, from the header's
+  /// footprint_height_m and the attitude at its t_sensor_ns; empty while either is unknown. Thread-safe.
+  std::vector<cv::Point2f> footprintPolygon(const FrameHeader& hdr, double margin_m) const;
 
   const GraphConfig cfg_;
   LatencyMonitor& mon_;
@@ -93,8 +93,8 @@ class StereoGraph {
   std::unique_ptr<stereo::StereoMatcher> matcher_;
   std::unique_ptr<stereo::BandedMatch> banded_;  // wraps matcher_; used only by the serial match node
   std::unique_ptr<stereo::RegionMatch> region_;  // wraps matcher_ (matcher.region); the serial match node only
-  // Camera height from the last grid run (footprint median; NaN = none): the band hint. Written by
-  // the grid node, read by the match node.
+  // Camera height from the last grid run (footprint median; NaN = none). Written by the grid node,
+  // read by the rectify node into each frame's header (footprint_height_m).
   std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};  // last footprint height (m)
   std::atomic<int64_t> height_t_ns_{0};  // its frame's sensor time
   std::function<double(int64_t)> altitude_hint_;  // setAltitudeHint(); empty = none
