@@ -4,6 +4,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <utility>
 
 #include "lz/core/error.hpp"
@@ -57,6 +58,7 @@ std::string TraceRecorder::json() const {
     nlohmann::json args = {{"seq", s.seq}};
     if (s.cpu_ns >= 0) args["cpu_ms"] = static_cast<double>(s.cpu_ns) * 1e-6;
     if (s.faults >= 0) args["faults"] = s.faults;
+    if (s.os_tid >= 0) args["os_tid"] = s.os_tid;
     events.push_back({{"ph", "X"},
                       {"pid", 1},
                       {"tid", s.track},
@@ -66,7 +68,9 @@ std::string TraceRecorder::json() const {
                       {"dur", static_cast<double>(s.dur_ns) * 1e-3},
                       {"args", args}});
   }
-  return nlohmann::json{{"traceEvents", events}, {"displayTimeUnit", "ms"}}.dump();
+  const nlohmann::json other = {{"t0_steady_ns", std::to_string(t0)},
+                                 {"clock", "steady_clock (CLOCK_MONOTONIC); ts 0 is t0_steady_ns"}};
+  return nlohmann::json{{"traceEvents", events}, {"displayTimeUnit", "ms"}, {"otherData", other}}.dump();
 }
 
 void TraceRecorder::write(const std::string& path) const {

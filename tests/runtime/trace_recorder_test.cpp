@@ -6,9 +6,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <unistd.h>
 #include <vector>
 
 #include "lz/core/error.hpp"
+#include "lz/core/time.hpp"
+#include "lz/pipeline/latency_monitor.hpp"
 #include "lz/pipeline/trace_recorder.hpp"
 
 namespace {
@@ -47,6 +50,40 @@ TEST(TraceRecorder, SlicesLandOnTheirTracksWithSeqAndRelativeTimes) {
   EXPECT_EQ(slices, 400);
   EXPECT_EQ(named_tracks, 2);
   EXPECT_DOUBLE_EQ(min_ts, 0.0) << "timestamps are relative to the first slice";
+  ASSERT_TRUE(j.contains("otherData"));
+  EXPECT_EQ(j["otherData"]["t0_steady_ns"], "1000000000") << "the first slice's steady_clock start";
+}
+
+/// LatencyMonitor::leave puts the calling thread's kernel id on the slice (what perf shows), so a
+/// slice can be lined up with the scheduler's record of that thread; the JSON carries it.
+TEST(TraceRecorder, SlicesNameTheKernelThreadThatRanThem) {
+  lz::pipeline::LatencyMonitor mon;
+  TraceRecorder rec(lz::pipeline::LatencyMonitor::traceTracks());
+  mon.setTrace(&rec);
+  int64_t here = -1, there = -1;
+  mon.leave(lz::pipeline::Stage::Rectify, 5'000, 6'000, 0.001, 7);
+  here = lz::osThreadId();
+  std::thread other([&] {
+    mon.leave(lz::pipeline::Stage::Match, 6'000, 9'000, 0.002, 7);
+    there = lz::osThreadId();
+  });
+  other.join();
+  mon.setTrace(nullptr);
+  EXPECT_NE(here, there);
+  EXPECT_EQ(here, static_cast<int64_t>(getpid())) << "the test's main thread has the process's id";
+  const auto slices = rec.slices();
+  ASSERT_EQ(slices.size(), 2u);
+  EXPECT_EQ(slices[0].os_tid, here);
+  EXPECT_EQ(slices[1].os_tid, there);
+  const auto j = nlohmann::json::parse(rec.json());
+  int seen = 0;
+  for (const auto& e : j["traceEvents"]) {
+    if (e["ph"] != "X") continue;
+    ++seen;
+    EXPECT_EQ(e["args"]["os_tid"].get<int64_t>(), e["tid"] == 0 ? here : there);
+  }
+  EXPECT_EQ(seen, 2);
+  EXPECT_EQ(j["otherData"]["t0_steady_ns"], "5000");
 }
 
 TEST(TraceRecorder, MemoryIsBoundedAndBadPathsNameTheFile) {
@@ -59,6 +96,7 @@ TEST(TraceRecorder, MemoryIsBoundedAndBadPathsNameTheFile) {
     if (e["ph"] == "X") {
       EXPECT_FALSE(e["args"].contains("cpu_ms")) << "not measured";
       EXPECT_FALSE(e["args"].contains("faults")) << "not measured";
+      EXPECT_FALSE(e["args"].contains("os_tid")) << "not recorded";
     }
   }
   const auto dir = std::filesystem::temp_directory_path() / "lz_trace_test";

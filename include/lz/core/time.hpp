@@ -3,7 +3,9 @@
 //  - t_ns on graph payloads: std::chrono::steady_clock at capture (host clock).
 //  - t_sensor_ns: the sensor's own clock (simulator time, EuRoC stamps); used for IMU lookup.
 #include <sys/resource.h>
+#include <sys/syscall.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdint>
@@ -32,6 +34,12 @@ inline int64_t threadPageFaults() {
   rusage ru{};
   if (getrusage(RUSAGE_THREAD, &ru) != 0) return -1;
   return static_cast<int64_t>(ru.ru_minflt) + static_cast<int64_t>(ru.ru_majflt);
+}
+
+/// The calling thread's kernel id (what perf, ftrace and /proc/<pid>/task show; cached per thread).
+inline int64_t osThreadId() {
+  static thread_local const int64_t tid = static_cast<int64_t>(syscall(SYS_gettid));
+  return tid;
 }
 
 constexpr int64_t msToNs(double ms) { return static_cast<int64_t>(ms * 1e6); }

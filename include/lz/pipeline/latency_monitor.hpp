@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "lz/core/time.hpp"
 #include "lz/pipeline/trace_recorder.hpp"
 
 namespace lz::pipeline {
@@ -55,12 +56,13 @@ class LatencyMonitor {
   }
   /// One finished run of stage s, as leave() plus the calling thread's CPU time (ms; OpenCV's own
   /// parallel loops run on other threads and are not in it) and a trace slice when tracing, with
-  /// the page faults the calling thread took in the run (-1 = not measured).
+  /// the page faults the calling thread took in the run (-1 = not measured) and its kernel thread id.
   void leave(Stage s, int64_t start_ns, int64_t end_ns, double cpu_ms, int64_t seq, int64_t faults = -1) {
     leave(s, static_cast<double>(end_ns - start_ns) * 1e-6);
     cpu_[idx(s)].add(cpu_ms);
     if (TraceRecorder* t = trace_.load(std::memory_order_acquire)) {
-      t->add({static_cast<int>(s), start_ns, end_ns - start_ns, seq, static_cast<int64_t>(cpu_ms * 1e6), faults});
+      t->add({static_cast<int>(s), start_ns, end_ns - start_ns, seq, static_cast<int64_t>(cpu_ms * 1e6), faults,
+              osThreadId()});
     }
   }
   /// Trace output (lz-profile); null = off. The recorder must outlive the run.

@@ -23,6 +23,7 @@ class TraceRecorder {
     int64_t seq = -1;        ///< frame seq (-1 = none)
     int64_t cpu_ns = -1;     ///< CPU time of the calling thread during the slice (-1 = not measured)
     int64_t faults = -1;     ///< page faults the calling thread took during the slice (-1 = not measured)
+    int64_t os_tid = -1;     ///< kernel id of the thread that ran the slice, as perf shows it (-1 = not recorded)
   };
 
   /// track_names[i] names track i (e.g. the stage names); max_events bounds memory.
@@ -34,7 +35,9 @@ class TraceRecorder {
   size_t size() const;
   uint64_t dropped() const;
 
-  /// Writes the trace; timestamps are relative to the earliest slice. Throws lz::InputError
+  /// Writes the trace; timestamps are relative to the earliest slice, whose steady_clock time
+  /// (CLOCK_MONOTONIC, ns) is otherData.t0_steady_ns, a decimal string: add it to ts * 1000 to line a
+  /// slice up with `perf record -k CLOCK_MONOTONIC`. A slice's args.os_tid names its thread. Throws lz::InputError
   /// (path, "trace", ...) when the file cannot be written.
   void write(const std::string& path) const;
   /// The same JSON as a string.
