@@ -36,9 +36,9 @@ class TraceRecorder {
   uint64_t dropped() const;
 
   /// Writes the trace; timestamps are relative to the earliest slice, whose steady_clock time
-  /// (CLOCK_MONOTONIC, ns) is otherData.t0_steady_ns, a decimal string: add it to ts * 1000 to line a
-  /// slice up with `perf record -k CLOCK_MONOTONIC`. A slice's args.os_tid names its thread. Throws lz::InputError
-  /// (path, "trace", ...) when the file cannot be written.
+  /// (CLOCK_MONOTONIC, ns) is otherData.t0_steady_ns, a decimal string: add it to ts * 1000 to line
+  /// a slice up with `perf record -k CLOCK_MONOTONIC`. A slice's args.os_tid names its thread.
+  /// Throws lz::InputError (path, "trace", ...) when the file cannot be written.
   void write(const std::string& path) const;
   /// The same JSON as a string.
   std::string json() const;
