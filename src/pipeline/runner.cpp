@@ -305,8 +305,11 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
               if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
             }
           } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
-            // As fast as possible: a file is not a camera, so wait for room instead of dropping.
-            while (graph->admission().inFlight() >= cfg_.runtime.max_in_flight) {
+            // As fast as possible: a file is not a camera, so wait for room instead of dropping, and
+            // for the IMU samples sent before this frame to be through the IMU node, as a camera's
+            // would be by the time its next frame came (else the frame's attitude depends on which
+            // thread got to the IMU node first: Runtime.BranchPriorityLiveChangesNoFigure).
+            while (graph->admission().inFlight() >= cfg_.runtime.max_in_flight || graph->imuQueued() > 0) {
               std::this_thread::sleep_for(std::chrono::microseconds(200));
             }
           }

@@ -61,6 +61,8 @@ class StereoGraph {
   tbb::flow::graph& graph() { return g_; }
   /// The entry limiter; frames go in through admission().offer().
   FrameAdmission& admission() { return *admission_; }
+  /// IMU samples submitted and not yet through the IMU node (any thread).
+  int imuQueued() const { return imu_queued_.load(std::memory_order_acquire); }
 
   /// Any thread. Never blocks on graph work.
   void submitImu(const ImuSample& s);
