@@ -105,9 +105,15 @@ int main(int argc, char** argv) {
     auto source = lz::pipeline::makeSource(cfg);
     std::cerr << "lz: source: " << source->describe() << std::endl;
     // After the source's own memory (the simulator renders ahead), before the graph's.
-    if (const size_t bytes = lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb); bytes > 0) {
-      const size_t mb = lz::pipeline::prefaultHeap(bytes) >> 20;
-      std::cerr << "lz: runtime.prefault_mb: the heap grew by " << mb << " MB of touched memory" << std::endl;
+    const size_t prefault_bytes = lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb);
+    const bool huge_pages = heap.keep && cfg.runtime.huge_pages;
+    if (prefault_bytes > 0 || huge_pages) {
+      const auto prep = lz::pipeline::prepareHeap(prefault_bytes, huge_pages);
+      if (prefault_bytes > 0) {
+        std::cerr << "lz: runtime.prefault_mb: the heap grew by " << (prep.prefaulted_bytes >> 20) << " MB of touched memory"
+                  << std::endl;
+      }
+      if (huge_pages) std::cerr << "lz: runtime.huge_pages: " << prep.huge.detail << std::endl;
     }
     std::unique_ptr<lz::pipeline::FlightRecorder> recorder;
     if (!cfg.outputs.flight_log.empty()) {

@@ -49,11 +49,21 @@ double processCpuS() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-/// prefault_bytes: lz::pipeline::prefaultHeap after the source has rendered, before the graph runs
-/// (runtime.prefault_mb when runtime.memory "keep" was applied, else 0), outside the CPU count.
-Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner, size_t prefault_bytes) {
+/// How the heap is prepared before each pass (lz::pipeline::prepareHeap after the source has
+/// rendered, before the graph runs, outside the CPU count): prefault_bytes is runtime.prefault_mb
+/// and huge_pages runtime.huge_pages when runtime.memory "keep" was applied (else 0 and false).
+struct HeapPrep {
+  size_t prefault_bytes = 0;
+  bool huge_pages = false;
+};
+
+Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner, const HeapPrep& heap,
+             lz::pipeline::HugePageResult* huge = nullptr) {
   auto source = lz::pipeline::makeSource(cfg);  // the simulator renders ahead here, outside the CPU count
-  if (prefault_bytes > 0) lz::pipeline::prefaultHeap(prefault_bytes);
+  if (heap.prefault_bytes > 0 || heap.huge_pages) {
+    const auto prep = lz::pipeline::prepareHeap(heap.prefault_bytes, heap.huge_pages);
+    if (huge) *huge = prep.huge;
+  }
   Pass p;
   const double cpu0 = processCpuS();
   const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
@@ -103,7 +113,7 @@ int main(int argc, char** argv) {
     lz::pipeline::useOpenCvParallelBackend(cfg.runtime.opencv_parallel);
     // Before any other thread too (M_ARENA_MAX holds for arenas created later).
     const lz::pipeline::HeapPolicyResult heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory);
-    const size_t prefault_bytes = lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb);
+    const HeapPrep heap_prep{lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb), heap.keep && cfg.runtime.huge_pages};
     const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
 
     // 1. Alone.
@@ -118,7 +128,7 @@ int main(int argc, char** argv) {
     lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
     alone.monitor().setTrace(&alone_trace);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one node at a time)..." << std::endl;
-    const Pass alone_pass = runPass(alone_lat_cfg, alone, prefault_bytes);
+    const Pass alone_pass = runPass(alone_lat_cfg, alone, heap_prep);
     const LatencyMonitor& a = alone.monitor();
     lz::pipeline::StageMs mean_ms{};
     for (int i = 0; i < LatencyMonitor::kStages; ++i) mean_ms[static_cast<size_t>(i)] = meanMs(a, static_cast<Stage>(i));
@@ -141,7 +151,7 @@ int main(int argc, char** argv) {
       const int cv_threads = cv::getNumThreads();
       cv::setNumThreads(1);
       lz::pipeline::PipelineRunner serial(alone_cfg);
-      const Pass pass = runPass(alone_cfg, serial, prefault_bytes);
+      const Pass pass = runPass(alone_cfg, serial, heap_prep);
       cv::setNumThreads(cv_threads);
       return pass.decisions > 0 ? 1000.0 * pass.cpu_s / static_cast<double>(pass.decisions) : 0.0;
     };
@@ -160,7 +170,8 @@ int main(int argc, char** argv) {
     if (!trace_path.empty()) live.monitor().setTrace(&trace);
     std::cerr << "lz-profile: live pass (" << frames << " frames at " << rate_hz << " Hz, " << cfg.runtime.threads
               << " threads)..." << std::endl;
-    const Pass p = runPass(cfg, live, prefault_bytes);
+    lz::pipeline::HugePageResult live_huge;
+    const Pass p = runPass(cfg, live, heap_prep, &live_huge);
     const LatencyMonitor& m = live.monitor();
     const double throughput = p.elapsed_s > 0 ? static_cast<double>(p.decisions) / p.elapsed_s : 0.0;
 
@@ -176,12 +187,14 @@ int main(int argc, char** argv) {
     const std::string pinned = cfg.runtime.pin_threads
                                    ? " (pinned: " + lz::pipeline::pinPlan(cfg.runtime.threads, lz::pipeline::allowedCpus()) + ")"
                                    : std::string();
-    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads{}, cues {}, memory {} ({}{}{})\n",
+    std::cout << fmt::format("lz-profile: {} ({}), {} frames at {:.1f} Hz input, {} threads{}, cues {}, memory {} ({}{}{}{})\n",
                              graph_file.empty() ? "(built-in)" : graph_file, cfg.source.type, frames, rate_hz,
                              cfg.runtime.threads, pinned, cfg.fusion.cues, cfg.runtime.memory, heap.applied ? "" : "not applied: ",
                              heap.detail,
-                             prefault_bytes > 0 ? fmt::format(", {} MB prefaulted before each pass", prefault_bytes >> 20)
-                                                : std::string());
+                             heap_prep.prefault_bytes > 0
+                                 ? fmt::format(", {} MB prefaulted before each pass", heap_prep.prefault_bytes >> 20)
+                                 : std::string(),
+                             heap_prep.huge_pages ? "; huge pages before the live pass: " + live_huge.detail : std::string());
     std::cout << fmt::format("{:<11} {:>9} | {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>6}   (ms; cpu = node thread)\n",
                              "node", "alone", "count", "p50", "p90", "p99", "max", "cpu/run", "max_q");
     for (int i = 0; i < LatencyMonitor::kStages; ++i) {

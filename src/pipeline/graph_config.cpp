@@ -206,6 +206,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
              "both branches at once: the match's parallel loops first, the homography helps between its chunks (stereo), or none");
     c.field("prefault_mb", r.prefault_mb, 0, 65536,
             "memory keep: grow the heap by this much touched memory before the graph runs (0 = off)");
+    c.field("huge_pages", r.huge_pages,
+            "memory keep: the heap in transparent huge pages before the graph runs (what it holds collapsed into them)");
     c.choice("memory", r.memory, {"keep", "system"},
              "malloc keeps what it touched, one arena for all threads (keep: no page faults in the loop) or glibc's defaults (system)");
   });

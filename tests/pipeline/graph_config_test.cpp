@@ -150,6 +150,8 @@ TEST(GraphConfig, OutOfRangeNamesKeyAndRange) {
   const std::string pf = errorOf("runtime: {prefault_mb: -1}");
   EXPECT_NE(pf.find("runtime.prefault_mb"), std::string::npos) << pf;
   EXPECT_NE(pf.find("[0, 65536]"), std::string::npos) << pf;
+  const std::string hp = errorOf("runtime: {huge_pages: often}");
+  EXPECT_NE(hp.find("runtime.huge_pages"), std::string::npos) << hp;
 }
 
 TEST(GraphConfig, MalformedYamlNamesLine) {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <thread>
 
 #include "lz/pipeline/heap_policy.hpp"
@@ -135,6 +136,78 @@ TEST(HeapPolicy, PrefaultedHeapServesTheNextBlocksWithoutPageFaults) {
   lz::pipeline::HeapPolicyResult system;
   system.known = system.applied = true;
   EXPECT_EQ(lz::pipeline::prefaultBytes(system, 64), 0u);
+}
+
+/// The system's THP mode (the bracketed word of /sys/kernel/mm/transparent_hugepage/enabled), "" if none.
+std::string thpMode() {
+  std::FILE* f = std::fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r");
+  if (!f) return "";
+  char buf[128] = {};
+  const bool ok = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  const std::string all = ok ? buf : "";
+  const size_t a = all.find('['), b = all.find(']');
+  return a != std::string::npos && b != std::string::npos && b > a ? all.substr(a + 1, b - a - 1) : "";
+}
+
+/// AnonHugePages of this process in MB (-1 if it cannot be read).
+long anonHugeMb() {
+  std::FILE* f = std::fopen("/proc/self/smaps_rollup", "r");
+  if (!f) return -1;
+  char line[256];
+  long kb = -1;
+  while (std::fgets(line, sizeof line, f)) {
+    if (std::sscanf(line, "AnonHugePages: %ld kB", &kb) == 1) break;
+  }
+  std::fclose(f);
+  return kb < 0 ? -1 : kb >> 10;
+}
+
+/// In a child (fresh state): "keep", a 24 MB block touched page by page (the simulator's frames, say),
+/// then prepareHeap(16 MB, huge_pages). Exit code: 255 keep not applied, 254 nothing readable, else
+/// bit 0 the huge pages were reported advised, bits 1-6 the MB in huge pages after / 2 (capped at 63).
+int hugeMbAfterPrepareInAChild(bool huge_pages) {
+  const pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    if (!useHeapPolicy("keep").applied) _exit(255);
+    auto* p = static_cast<volatile char*>(std::malloc(kBytes));
+    if (!p) _exit(254);
+    for (size_t i = 0; i < kBytes; i += 4096) p[i] = 1;
+    const long before = anonHugeMb();
+    const auto prep = lz::pipeline::prepareHeap(16u << 20, huge_pages);
+    const long after = anonHugeMb();
+    std::printf("huge_pages %d: in huge pages %ld MB before, %ld MB after; %s\n", huge_pages ? 1 : 0, before, after,
+                prep.huge.detail.c_str());
+    std::fflush(stdout);
+    if (after < 0 || prep.prefaulted_bytes != (16u << 20)) _exit(254);
+    p[0] = 2;  // the block stays in use until here
+    _exit((prep.huge.advised ? 1 : 0) | static_cast<int>(std::min(63L, after / 2) << 1));
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return -1;
+  return WEXITSTATUS(status);
+}
+
+TEST(HeapPolicy, HugePagesTakeTheHeapItHoldsAndThePrefault) {
+  if (kSanitizer) GTEST_SKIP() << "under a sanitizer the allocator is the sanitizer's";
+  const std::string mode = thpMode();
+  if (mode.empty() || mode == "never") GTEST_SKIP() << "no transparent huge pages here (" << mode << ")";
+  const int with = hugeMbAfterPrepareInAChild(true);
+  const int without = hugeMbAfterPrepareInAChild(false);
+  ASSERT_GE(with, 0);
+  ASSERT_LT(with, 254) << "the child could not apply keep, allocate or read its smaps";
+  ASSERT_GE(without, 0);
+  ASSERT_LT(without, 254);
+  EXPECT_EQ(with & 1, 1) << "the heap was not advised";
+  EXPECT_EQ(without & 1, 0) << "huge_pages false must leave the heap alone";
+  // 24 MB touched before and 16 MB prefaulted: all but the heap's unaligned ends (under 4 MB) and
+  // glibc's chunk headers in huge pages.
+  EXPECT_GE((with >> 1) * 2, 32) << "the touched block and the prefault are not in huge pages";
+  // With THP "madvise", nothing was in huge pages unless asked for ("always" gives them anyway).
+  if (mode == "madvise") {
+    EXPECT_LE((without >> 1) * 2, 2) << "huge pages without being asked for";
+  }
 }
 
 TEST(HeapPolicy, UnknownNameIsRefusedAndChangesNothing) {

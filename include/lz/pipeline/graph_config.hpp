@@ -78,6 +78,9 @@ struct RuntimeConfig {
   /// With memory "keep" (lz-pipeline, lz-profile): the heap grows by this many MB of touched
   /// memory before the graph runs, so its buffers do not fault in (lz/pipeline/heap_policy.hpp)
   int prefault_mb = 64;
+  /// With memory "keep": the heap in transparent huge pages (2 MB) before the graph runs, what it
+  /// already holds collapsed into them (lz::pipeline::useHugePages)
+  bool huge_pages = true;
   std::string memory = "keep";        ///< malloc: "keep" (one arena, no trimming: no page faults in the loop) | "system" (glibc's defaults); set by lz-pipeline's and lz-profile's main
 };
 

@@ -45,4 +45,38 @@ size_t prefaultHeap(size_t bytes);
 /// runtime.prefault_mb in bytes when `heap` is an applied "keep", else 0 (nothing to prefault).
 size_t prefaultBytes(const HeapPolicyResult& heap, int prefault_mb);
 
+/// What useHugePages() did. Nothing in it is an error: without huge pages the heap works as before.
+struct HugePageResult {
+  bool advised = false;    ///< madvise(MADV_HUGEPAGE) took the heap's span
+  bool collapsed = false;  ///< MADV_COLLAPSE took it too (what was already touched moved into huge pages)
+  size_t heap_bytes = 0;   ///< the heap's span ([heap] in /proc/self/maps), 0 if none was found
+  size_t huge_bytes = 0;   ///< the process's anonymous memory in huge pages afterwards (AnonHugePages)
+  std::string thp_mode;    ///< the system's THP mode ("always" | "madvise"), "" when not advised
+  std::string collapse_error;  ///< why MADV_COLLAPSE did not take every range ("" when it did; EINVAL for one never touched)
+  std::string detail;      ///< what was done, or why not (no heap, THP "never", a refused madvise)
+};
+
+/// Backs the heap with transparent huge pages (2 MB), under "keep" (applied), where every block the
+/// graph and the source allocate comes from the heap: madvise(MADV_HUGEPAGE) on the heap's 2 MB-aligned
+/// span, so that memory touched later faults in huge pages, then MADV_COLLAPSE, so that what is
+/// already touched (the simulator's frames) moves into huge pages now. Why: on the 2-vCPU VM this
+/// was measured on (shadow page tables, the guest's kdamond.0 waking every 512 ms), the first frame
+/// after each wake-up ran rectify at half speed (a vCPU gone for 5 ms: 14-17 of 300 frames at
+/// 30 fps); with the heap in huge pages, 2-5 frames, none of them periodic (perf/README.md, 24 Dec
+/// 2026). Only the span the heap has now: what it grows by later is not advised (call it again).
+/// Any thread; never exits.
+HugePageResult useHugePages();
+
+/// What prepareHeap() did.
+struct HeapPreparation {
+  size_t prefaulted_bytes = 0;  ///< prefaultHeap's bytes touched
+  HugePageResult huge;          ///< useHugePages() (left default when huge_pages was false)
+};
+
+/// prefaultHeap(prefault_bytes) and, when huge_pages, useHugePages() after the heap has grown and
+/// before the new memory is touched, so that the prefault faults in huge pages and is not copied.
+/// Call it where prefaultHeap is called (after the source has rendered, before the graph runs), and
+/// only under an applied "keep" (else the blocks are not in the heap). Any thread; never exits.
+HeapPreparation prepareHeap(size_t prefault_bytes, bool huge_pages);
+
 }  // namespace lz::pipeline
