@@ -48,6 +48,10 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_GT(base, 0.0) << out;
   EXPECT_NE(out.find("plain loop, 16 frames"), std::string::npos) << "the baseline decides every frame\n" << out;
   EXPECT_NE(out.find("memory keep (one malloc arena"), std::string::npos) << "runtime.memory applied\n" << out;
+  EXPECT_NE(out.find("; huge pages before the live pass: "), std::string::npos) << "runtime.huge_pages applied\n" << out;
+  if (out.find("MB in huge pages") != std::string::npos) {
+    EXPECT_GT(figure(out, "advised \\(THP [a-z]+\\), ([0-9]+) MB in huge pages"), 0.0) << out;
+  }
   EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
   // The critical path is at most the sum of all stages' latencies. (The bound's CPU per frame, the
   // process's CPU with OpenCV on one thread, is not compared with latencies: on a loaded machine a
