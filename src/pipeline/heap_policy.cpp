@@ -138,7 +138,7 @@ void describe(HugePageResult& r) {
   r.huge_bytes = anonHugeBytes();
   r.detail = fmt::format("heap {} MB advised (THP {}), {} MB in huge pages{}", r.heap_bytes >> 20, r.thp_mode,
                          r.huge_bytes >> 20,
-                         r.collapsed ? std::string() : fmt::format(" (MADV_COLLAPSE: {} not collapsed)", r.collapse_error));
+                         r.collapsed ? std::string() : fmt::format(" (MADV_COLLAPSE: {})", r.collapse_error));
 }
 
 }  // namespace
@@ -178,8 +178,8 @@ HugePageResult useHugePages() {
 #endif
   // One huge page at a time: over the whole span, the kernel stops at the first range it cannot
   // collapse for some reasons (a 30 fps lz-profile had 122 of 664 MB in huge pages). A range never
-  // touched fails with EINVAL (it faults in huge pages later anyway), EAGAIN is worth one retry, and
-  // EINVAL on the first range means no MADV_COLLAPSE at all (before Linux 6.1).
+  // touched fails with EINVAL (it faults in huge pages later anyway) and EAGAIN is worth one retry.
+  // Before Linux 6.1 (no MADV_COLLAPSE) every range fails with EINVAL, and the detail says so.
   size_t ranges = 0, failed = 0;
   int last_errno = 0;
   for (uintptr_t p = a; p < b; p += kHugePage, ++ranges) {
@@ -191,7 +191,7 @@ HugePageResult useHugePages() {
   }
   r.collapsed = failed == 0;
   r.collapse_error = r.collapsed ? std::string()
-                                 : fmt::format("{} of {} ranges, the last for {},", failed, ranges, std::strerror(last_errno));
+                                 : fmt::format("{} of {} ranges not collapsed, the last: {}", failed, ranges, std::strerror(last_errno));
   r.thp_mode = mode;
   describe(r);
 #else
