@@ -61,8 +61,8 @@ struct HugePageResult {
 /// span, so that memory touched later faults in huge pages, then MADV_COLLAPSE, so that what is
 /// already touched (the simulator's frames) moves into huge pages now. Why: on the 2-vCPU VM this
 /// was measured on (shadow page tables, the guest's kdamond.0 waking every 512 ms), the first frame
-/// after each wake-up ran rectify at half speed (a vCPU gone for 5 ms: 14-17 of 300 frames at
-/// 30 fps); with the heap in huge pages, 2-5 frames, none of them periodic (perf/README.md, 24 Dec
+/// after each wake-up ran rectify at half speed (a vCPU gone for 5 ms: 14-21 of 300 frames at
+/// 30 fps); with the heap in huge pages, 1-4 frames, none of them periodic (perf/README.md, 24 Dec
 /// 2026). Only the span the heap has now: what it grows by later is not advised (call it again).
 /// Any thread; never exits.
 HugePageResult useHugePages();
