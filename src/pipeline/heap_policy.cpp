@@ -64,11 +64,11 @@ namespace {
 
 constexpr size_t kPage = 4096;
 constexpr size_t kHugePage = 2u << 20;
+constexpr size_t kBlock = 8u << 20;  // the prefault's blocks: under "keep"'s 32 MB mmap threshold
 
 /// Grows the heap by `bytes` in blocks of 8 MB (under "keep"'s mmap threshold, so they come from the
 /// heap and stay there when freed), untouched. Stops early when malloc fails.
 std::vector<void*> growHeap(size_t bytes, size_t& got) {
-  constexpr size_t kBlock = 8u << 20;
   std::vector<void*> blocks;
   got = 0;
   while (got < bytes) {
@@ -86,7 +86,7 @@ std::vector<void*> growHeap(size_t bytes, size_t& got) {
 void touchAndFree(std::vector<void*>& blocks, size_t bytes) {
   size_t left = bytes;
   for (void* b : blocks) {
-    const size_t n = std::min<size_t>(left, 8u << 20);
+    const size_t n = std::min(left, kBlock);
     auto* p = static_cast<volatile char*>(b);
     for (size_t i = 0; i < n; i += kPage) p[i] = 0;
     left -= n;
