@@ -38,4 +38,14 @@ if [ "$kind" = asan ]; then
     exit 1
   fi
 fi
+if [ "$kind" = tsan ]; then
+  # How many reports (races, mostly) the suppressions took (print_suppressions=1 in the preset): TSan handles
+  # every one, and enough of them stall the graph (include/lz/core/tsan_handoff.hpp says how).
+  awk '/^[0-9]+\/[0-9]+ Testing: / { t = $3 }
+       /^ThreadSanitizer: Matched [0-9]+ suppressions/ { n[t] += $3; total += $3 }
+       END { top = ""; best = -1; for (k in n) if (n[k] > best) { best = n[k]; top = k }
+             if (best < 0) print "sanitize.sh tsan: no suppressed report";
+             else printf "sanitize.sh tsan: %d suppressed reports in all; the most: %d in %s\n", total, best, top }' \
+    "build-$kind"/Testing/Temporary/LastTest*.log
+fi
 echo "sanitize.sh $kind: build $((built - start)) s, tests $(($(date +%s) - built)) s"

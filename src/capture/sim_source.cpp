@@ -5,6 +5,8 @@
 
 #include <chrono>
 
+#include "lz/core/tsan_handoff.hpp"
+
 namespace lz::capture {
 
 SimSource::SimSource(const sim::SimConfig& cfg, size_t max_frames, bool render_ahead)
@@ -14,7 +16,12 @@ SimSource::SimSource(const sim::SimConfig& cfg, size_t max_frames, bool render_a
   frames_.resize(n);
   if (!render_ahead_) return;
   const auto t0 = std::chrono::steady_clock::now();
-  tbb::parallel_for(size_t{0}, n, [&](size_t i) { ensureRendered(i); });
+  tsanReleaseHandoff();
+  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
+    const TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+    ensureRendered(i);
+  });
+  tsanAcquireHandoff();
   render_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -14,6 +14,8 @@
 #include <thread>
 #include <vector>
 
+#include "lz/core/tsan_handoff.hpp"
+
 namespace lz {
 
 namespace {
@@ -43,6 +45,7 @@ std::atomic<unsigned long long> g_helped{0};
 
 // Runs items of h until none is left. helper: a thread that is not h's owner (counted).
 void drain(HighLoop& h, bool helper) {
+  const TsanHandoffScope handoff;  // the loop's data, from its caller; the items, back to it
   h.active.fetch_add(1);
   const LoopPriority saved = t_priority;
   t_priority = LoopPriority::kHigh;
@@ -118,6 +121,7 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
     g_open.push_back(h);
   }
   g_open_count.fetch_add(1, std::memory_order_release);
+  tsanReleaseHandoff();
   {
     const Unpublish unpublish(h);
     runInArena([&] {
@@ -127,6 +131,7 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
       });
     });
   }
+  tsanAcquireHandoff();
   if (h->error) std::rethrow_exception(h->error);
 }
 
@@ -159,16 +164,26 @@ void parallelFor(int n, const std::function<void(int begin, int end)>& body) {
     runHigh(n, body);
     return;
   }
+  tsanReleaseHandoff();
   runInArena([&] {
     tbb::this_task_arena::isolate([&] {
       if (p == LoopPriority::kYield) {
-        tbb::parallel_for(0, n, yield_item, tbb::simple_partitioner());
+        tbb::parallel_for(
+            0, n,
+            [&](int i) {
+              const TsanHandoffScope handoff;
+              yield_item(i);
+            },
+            tbb::simple_partitioner());
       } else {
-        tbb::parallel_for(tbb::blocked_range<int>(0, n),
-                          [&](const tbb::blocked_range<int>& r) { body(r.begin(), r.end()); });
+        tbb::parallel_for(tbb::blocked_range<int>(0, n), [&](const tbb::blocked_range<int>& r) {
+          const TsanHandoffScope handoff;
+          body(r.begin(), r.end());
+        });
       }
     });
   });
+  tsanAcquireHandoff();
 }
 
 }  // namespace lz

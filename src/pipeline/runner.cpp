@@ -14,6 +14,7 @@
 #include "lz/capture/side_by_side_source.hpp"
 #include "lz/capture/sim_source.hpp"
 #include "lz/core/time.hpp"
+#include "lz/core/tsan_handoff.hpp"
 #include "lz/io/kalibr.hpp"
 #include "lz/pipeline/autopilot_link.hpp"
 #include "lz/pipeline/stereo_graph.hpp"
@@ -138,6 +139,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       for (const auto& s : imu) {
         graph->submitImu(s);
         graph->graph().wait_for_all();
+        lz::tsanAcquireHandoff();
       }
     }
     std::string why = link->health();
@@ -244,6 +246,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       arena.execute([&] {
         dispatch(ev);
         graph->graph().wait_for_all();
+        lz::tsanAcquireHandoff();
       });
     }
   } else {
@@ -321,6 +324,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     });
     producer.join();
     arena.execute([&] { graph->graph().wait_for_all(); });
+    lz::tsanAcquireHandoff();
     stats.done.store(true);
     stats.cv.notify_all();
     if (stats.thread.joinable()) stats.thread.join();

@@ -14,6 +14,7 @@
 #include "lz/core/geometry.hpp"
 #include "lz/core/parallel_for.hpp"
 #include "lz/core/time.hpp"
+#include "lz/core/tsan_handoff.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 #include "lz/terrain/footprint_region.hpp"
 #include "lz/terrain/overlay.hpp"
@@ -126,7 +127,10 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
   if (cfg_.runtime.warm_up == "always" || (cfg_.runtime.warm_up == "live" && !cfg_.runtime.deterministic)) warmUp();
 }
 
-StereoGraph::~StereoGraph() { g_.wait_for_all(); }
+StereoGraph::~StereoGraph() {
+  g_.wait_for_all();
+  lz::tsanAcquireHandoff();
+}
 
 void StereoGraph::warmUp() {
   mon_.warm_ups.fetch_add(1, std::memory_order_relaxed);
@@ -220,6 +224,7 @@ void StereoGraph::build() {
 
   rectify_ = std::make_unique<tbb::flow::function_node<StereoFrame, RectifiedMsg>>(
       g_, unlimited, [this](const StereoFrame& f) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         mon_.enterGraph();
         RectifiedMsg m;
         m.hdr = headerOf(f);
@@ -236,6 +241,7 @@ void StereoGraph::build() {
 
   match_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, DisparityMsg>>(
       g_, serial, [this](const RectifiedMsg& in) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         DisparityMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -293,6 +299,7 @@ void StereoGraph::build() {
 
   cloud_node_ = std::make_unique<tbb::flow::function_node<DisparityMsg, CloudMsg>>(
       g_, unlimited, [this](const DisparityMsg& in) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         CloudMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -315,6 +322,7 @@ void StereoGraph::build() {
 
   grid_node_ = std::make_unique<tbb::flow::function_node<CloudMsg, VerdictMsg>>(
       g_, unlimited, [this](const CloudMsg& in) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         VerdictMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -348,6 +356,7 @@ void StereoGraph::build() {
 
   homography_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, MonoMsg>>(
       g_, serial, [this](const RectifiedMsg& in) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         MonoMsg m;
         m.hdr = in.hdr;
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
@@ -381,6 +390,7 @@ void StereoGraph::build() {
 
   decide_ = std::make_unique<tbb::flow::function_node<Joined, DecisionMsg>>(
       g_, unlimited, [this](const Joined& joined) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         const VerdictMsg& st = std::get<0>(joined);
         const MonoMsg& mo = std::get<1>(joined);
         const bool stereo_on = cfg_.fusion.cues != "mono";
@@ -452,6 +462,7 @@ void StereoGraph::build() {
 
   sink_node_ = std::make_unique<tbb::flow::function_node<DecisionMsg, continue_msg>>(
       g_, serial, [this](const DecisionMsg& in) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         const int64_t t0 = steadyNowNs(), cpu0 = threadCpuNs();
         mon_.enter(Stage::Sink);
         try {
@@ -467,6 +478,7 @@ void StereoGraph::build() {
 
   overlay_ = std::make_unique<tbb::flow::function_node<VerdictMsg, continue_msg, tbb::flow::rejecting>>(
       g_, serial, [this](const VerdictMsg& in) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         if (cfg_.outputs.overlay_dir.empty() || !in.grid || !in.verdict || !in.left_rect) return continue_msg();
         if (overlay_count_.fetch_add(1) % static_cast<uint64_t>(cfg_.outputs.overlay_every) != 0) {
           return continue_msg();
@@ -486,6 +498,7 @@ void StereoGraph::build() {
 
   imu_node_ = std::make_unique<tbb::flow::function_node<ImuSample, continue_msg>>(
       g_, serial, [this](const ImuSample& s) {
+        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
         const int64_t t0 = steadyNowNs();
         mon_.enter(Stage::Imu);
         // Classify before the filter (it rejects silently) so that the decisions can say why there
@@ -537,11 +550,15 @@ void StereoGraph::build() {
     tbb::flow::make_edge(*join_, *decide_);
   } else if (cues == "stereo") {
     stereo_alone_ = std::make_unique<tbb::flow::function_node<VerdictMsg, Joined>>(
-        g_, unlimited, [](const VerdictMsg& v) { return Joined(v, MonoMsg{v.hdr, nullptr, 0}); });
+        g_, unlimited, [](const VerdictMsg& v) {
+          const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+          return Joined(v, MonoMsg{v.hdr, nullptr, 0});
+        });
     tbb::flow::make_edge(*grid_node_, *stereo_alone_);
     tbb::flow::make_edge(*stereo_alone_, *decide_);
   } else {
     mono_alone_ = std::make_unique<tbb::flow::function_node<MonoMsg, Joined>>(g_, unlimited, [](const MonoMsg& m) {
+      const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
       VerdictMsg v;
       v.hdr = m.hdr;
       return Joined(std::move(v), m);
@@ -554,7 +571,10 @@ void StereoGraph::build() {
   tbb::flow::make_edge(*imu_in_, *imu_node_);
 
   admission_ = std::make_unique<FrameAdmission>(cfg_.runtime.max_in_flight, sink_, mon_,
-                                                [this](const StereoFrame& f) { frame_in_->gateway().try_put(f); });
+                                                [this](const StereoFrame& f) {
+                                                  lz::tsanReleaseHandoff();
+                                                  frame_in_->gateway().try_put(f);
+                                                });
 }
 
 void StereoGraph::submitImu(const ImuSample& s) {
@@ -564,6 +584,7 @@ void StereoGraph::submitImu(const ImuSample& s) {
     mon_.imu_dropped.fetch_add(1);
     return;
   }
+  lz::tsanReleaseHandoff();
   imu_in_->gateway().try_put(s);
 }
 

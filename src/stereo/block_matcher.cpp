@@ -42,16 +42,7 @@ Disparity BlockMatcher::computeBand(const cv::Mat& left, const cv::Mat& right, i
   return run(left, right, min_disp, num_disp);
 }
 
-int BlockMatcher::stripesFor(int rows) {
-#if defined(__SANITIZE_THREAD__)
-  // Under ThreadSanitizer the striped calls made the live graph tests decide half as many frames at
-  // 640x360 (the autopilot-link tests' LAND counts fell from 40-52 to 5-14 of 60): one call there.
-  (void)rows;
-  return 1;
-#else
-  return std::clamp(rows / kMinStripeRows, 1, kMaxStripes);
-#endif
-}
+int BlockMatcher::stripesFor(int rows) { return std::clamp(rows / kMinStripeRows, 1, kMaxStripes); }
 
 Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
   const int rows = left.rows;

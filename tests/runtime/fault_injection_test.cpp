@@ -97,6 +97,17 @@ void expectFaultHandled(const FaultRun& r, const std::string& reason, size_t min
   EXPECT_GE(in_window, min_in_window);
   EXPECT_TRUE(named) << "no decision in the window names the fault ('" << reason << "')";
   EXPECT_TRUE(land_after) << "no recovery: no LAND after the fault cleared";
+  if (::testing::Test::HasFailure()) {
+    // The timeline around the window, so that a failure on a CI machine can be read afterwards.
+    std::string timeline;
+    for (const auto& d : r.decisions) {
+      const double t = frameTimeS(d, t0_ns);
+      if (t >= kFrom - 0.3 && t <= window_end_s + 1.0) {
+        timeline += "  t=" + std::to_string(t) + " " + lz::pipeline::toJsonLine(d) + "\n";
+      }
+    }
+    ADD_FAILURE() << "decisions from " << kFrom - 0.3 << " s to " << window_end_s + 1.0 << " s:\n" << timeline;
+  }
 }
 
 TEST(Faults, ExceptionInTheMatchNodeIsCaughtCountedAndUnknown) {

@@ -250,11 +250,7 @@ TEST(BlockMatcher, StripesGiveExactlyTheWholeImageStereoBmResult) {
     EXPECT_EQ(cv::norm(diff, cv::NORM_INF), 0.0);
     EXPECT_GT(cv::countNonZero(want_valid), c.rows * 100) << "the comparison must cover real matches";
   }
-#if !defined(__SANITIZE_THREAD__)  // TSan builds match in one call (BlockMatcher::stripesFor)
   EXPECT_GE(striped_cases, 4) << "most cases must exercise the striped path";
-#else
-  EXPECT_EQ(striped_cases, 0);
-#endif
 }
 
 TEST(BlockMatcher, Timing1280x720) {

@@ -32,8 +32,7 @@ class BlockMatcher : public StereoMatcher {
   static constexpr int kMinStripeRows = 48;
   /// At most this many stripes per call.
   static constexpr int kMaxStripes = 8;
-  /// The stripe count for an image of this many rows (1 = one StereoBM call on the whole image;
-  /// always 1 in a ThreadSanitizer build).
+  /// The stripe count for an image of this many rows (1 = one StereoBM call on the whole image).
   static int stripesFor(int rows);
 
  private:
