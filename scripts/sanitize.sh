@@ -27,7 +27,20 @@ else
   cmake --build --preset "$kind" -j "$(nproc)"
 fi
 built=$(date +%s)
-ctest --preset "$kind" "$@"
+rc=0
+ctest --preset "$kind" "$@" || rc=$?
+log="build-$kind/Testing/Temporary/LastTest.log"
+if [ "$kind" = tsan ] && [ -f "$log" ]; then
+  # How many reports (races, mostly) the suppressions took (print_suppressions=1 in the preset):
+  # TSan handles every one, and enough of them stall the graph (include/lz/core/tsan_handoff.hpp).
+  # Child processes' counts (lz-* binaries run by a test) go to the test's own capture, not here.
+  awk '/^[0-9]+\/[0-9]+ Testing: / { t = $3 }
+       /^ThreadSanitizer: Matched [0-9]+ suppressions/ { n[t] += $3; total += $3 }
+       END { top = ""; best = -1; for (k in n) if (n[k] > best) { best = n[k]; top = k }
+             if (best < 0) print "sanitize.sh tsan: no suppressed report";
+             else printf "sanitize.sh tsan: %d suppressed reports in all; the most: %d in %s\n", total, best, top }' "$log"
+fi
+[ "$rc" -eq 0 ] || exit "$rc"
 if [ "$kind" = asan ]; then
   # Only UBSan's vptr check is recoverable (the rest abort the test). It does not halt, because its
   # suppression of oneTBB's flow-graph downcast (tests/sanitizers/ubsan.supp) matches the freed
@@ -37,15 +50,5 @@ if [ "$kind" = asan ]; then
     echo "sanitize.sh asan: UBSan reported the above outside oneTBB's flow-graph header" >&2
     exit 1
   fi
-fi
-if [ "$kind" = tsan ]; then
-  # How many reports (races, mostly) the suppressions took (print_suppressions=1 in the preset): TSan handles
-  # every one, and enough of them stall the graph (include/lz/core/tsan_handoff.hpp says how).
-  awk '/^[0-9]+\/[0-9]+ Testing: / { t = $3 }
-       /^ThreadSanitizer: Matched [0-9]+ suppressions/ { n[t] += $3; total += $3 }
-       END { top = ""; best = -1; for (k in n) if (n[k] > best) { best = n[k]; top = k }
-             if (best < 0) print "sanitize.sh tsan: no suppressed report";
-             else printf "sanitize.sh tsan: %d suppressed reports in all; the most: %d in %s\n", total, best, top }' \
-    "build-$kind"/Testing/Temporary/LastTest*.log
 fi
 echo "sanitize.sh $kind: build $((built - start)) s, tests $(($(date +%s) - built)) s"

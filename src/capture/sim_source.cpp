@@ -16,12 +16,13 @@ SimSource::SimSource(const sim::SimConfig& cfg, size_t max_frames, bool render_a
   frames_.resize(n);
   if (!render_ahead_) return;
   const auto t0 = std::chrono::steady_clock::now();
-  tsanReleaseHandoff();
-  tbb::parallel_for(size_t{0}, n, [&](size_t i) {
-    const TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
-    ensureRendered(i);
-  });
-  tsanAcquireHandoff();
+  {
+    const TsanForkJoinScope fork_join;  // oneTBB's handoffs, told to TSan
+    tbb::parallel_for(size_t{0}, n, [&](size_t i) {
+      const TsanHandoffScope handoff;
+      ensureRendered(i);
+    });
+  }
   render_s_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -45,24 +45,26 @@ std::atomic<unsigned long long> g_helped{0};
 
 // Runs items of h until none is left. helper: a thread that is not h's owner (counted).
 void drain(HighLoop& h, bool helper) {
-  const TsanHandoffScope handoff;  // the loop's data, from its caller; the items, back to it
   h.active.fetch_add(1);
-  const LoopPriority saved = t_priority;
-  t_priority = LoopPriority::kHigh;
-  for (;;) {
-    const int i = h.next.fetch_add(1);
-    if (i >= h.n) break;
-    try {
-      (*h.body)(i, i + 1);
-      if (helper) g_helped.fetch_add(1, std::memory_order_relaxed);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(h.error_mu);
-      if (!h.error) h.error = std::current_exception();
-      h.next.store(h.n);  // no further item starts
+  {
+    const TsanHandoffScope handoff;  // the loop's data, from its caller; the items, back to it
+    const LoopPriority saved = t_priority;
+    t_priority = LoopPriority::kHigh;
+    for (;;) {
+      const int i = h.next.fetch_add(1);
+      if (i >= h.n) break;
+      try {
+        (*h.body)(i, i + 1);
+        if (helper) g_helped.fetch_add(1, std::memory_order_relaxed);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(h.error_mu);
+        if (!h.error) h.error = std::current_exception();
+        h.next.store(h.n);  // no further item starts
+      }
     }
+    t_priority = saved;
   }
-  t_priority = saved;
-  h.active.fetch_sub(1);
+  h.active.fetch_sub(1);  // after the release: the owner's Unpublish waits for this
 }
 
 // Before a kYield item: every item left of the published high loops.
@@ -116,12 +118,12 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
   auto h = std::make_shared<HighLoop>();
   h->body = &body;
   h->n = n;
+  const TsanForkJoinScope fork_join;  // released before a helper can see the loop
   {
     std::lock_guard<std::mutex> lock(g_open_mu);
     g_open.push_back(h);
   }
   g_open_count.fetch_add(1, std::memory_order_release);
-  tsanReleaseHandoff();
   {
     const Unpublish unpublish(h);
     runInArena([&] {
@@ -131,7 +133,6 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
       });
     });
   }
-  tsanAcquireHandoff();
   if (h->error) std::rethrow_exception(h->error);
 }
 
@@ -164,7 +165,7 @@ void parallelFor(int n, const std::function<void(int begin, int end)>& body) {
     runHigh(n, body);
     return;
   }
-  tsanReleaseHandoff();
+  const TsanForkJoinScope fork_join;
   runInArena([&] {
     tbb::this_task_arena::isolate([&] {
       if (p == LoopPriority::kYield) {
@@ -183,7 +184,6 @@ void parallelFor(int n, const std::function<void(int begin, int end)>& body) {
       }
     });
   });
-  tsanAcquireHandoff();
 }
 
 }  // namespace lz

@@ -10,7 +10,7 @@
 // buffer of new addresses, the graph stalled for over a second, and the tests in
 // tests/runtime/fault_injection_test.cpp failed 2 runs in 11. With the marks: 440 suppressions,
 // FindRacyAddress gone from the profile, and 15 runs in 15 passed. Over the whole TSan suite
-// (with OpenCV's own copies unchecked too, tests/sanitizers/tsan.supp): 134240 reports -> 8965.
+// (with OpenCV core's own copies unchecked too, tests/sanitizers/tsan.supp): 134240 -> 8785.
 //
 // The marks: a node body or loop chunk acquires at its start and releases at its end, and a thread
 // that hands work to oneTBB (a try_put from outside the graph, a loop's caller) releases before it
@@ -52,6 +52,16 @@ class TsanHandoffScope {
   ~TsanHandoffScope() { tsanReleaseHandoff(); }
   TsanHandoffScope(const TsanHandoffScope&) = delete;
   TsanHandoffScope& operator=(const TsanHandoffScope&) = delete;
+};
+
+/// A loop caller's marks: release when constructed (before the work is handed out), acquire when
+/// destroyed (after waiting for it, also when the wait rethrows a chunk's exception).
+class TsanForkJoinScope {
+ public:
+  TsanForkJoinScope() { tsanReleaseHandoff(); }
+  ~TsanForkJoinScope() { tsanAcquireHandoff(); }
+  TsanForkJoinScope(const TsanForkJoinScope&) = delete;
+  TsanForkJoinScope& operator=(const TsanForkJoinScope&) = delete;
 };
 
 }  // namespace lz
