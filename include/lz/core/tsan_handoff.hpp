@@ -9,8 +9,9 @@
 // (FindRacyAddress, a linear scan that grows with every new address). When a node then copied a
 // buffer of new addresses, the graph stalled for over a second, and the tests in
 // tests/runtime/fault_injection_test.cpp failed 2 runs in 11. With the marks: 440 suppressions,
-// FindRacyAddress gone from the profile, and 15 runs in 15 passed. Over the whole TSan suite
-// (with OpenCV core's own copies unchecked too, tests/sanitizers/tsan.supp): 134240 -> 8785.
+// FindRacyAddress gone from the profile, and 15 runs in 15 passed. The whole TSan suite, with the
+// marks, still had 134240 suppressed reports, 113548 of them OpenCV core's own copies; with those
+// unchecked (called_from_lib in tests/sanitizers/tsan.supp), 8785.
 //
 // The marks: a node body or loop chunk acquires at its start and releases at its end, and a thread
 // that hands work to oneTBB (a try_put from outside the graph, a loop's caller) releases before it
