@@ -14,7 +14,6 @@
 #include "lz/capture/side_by_side_source.hpp"
 #include "lz/capture/sim_source.hpp"
 #include "lz/core/time.hpp"
-#include "lz/core/tsan_handoff.hpp"
 #include "lz/io/kalibr.hpp"
 #include "lz/pipeline/autopilot_link.hpp"
 #include "lz/pipeline/stereo_graph.hpp"
@@ -138,8 +137,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       ok = link->takeImuUpTo(ap_imu ? t_sensor_ns : std::numeric_limits<int64_t>::min(), imu);
       for (const auto& s : imu) {
         graph->submitImu(s);
-        graph->graph().wait_for_all();
-        lz::tsanAcquireHandoff();
+        graph->waitForAll();
       }
     }
     std::string why = link->health();
@@ -245,8 +243,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     while (source.next(ev)) {
       arena.execute([&] {
         dispatch(ev);
-        graph->graph().wait_for_all();
-        lz::tsanAcquireHandoff();
+        graph->waitForAll();
       });
     }
   } else {
@@ -323,8 +320,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       }
     });
     producer.join();
-    arena.execute([&] { graph->graph().wait_for_all(); });
-    lz::tsanAcquireHandoff();
+    arena.execute([&] { graph->waitForAll(); });
     stats.done.store(true);
     stats.cv.notify_all();
     if (stats.thread.joinable()) stats.thread.join();

@@ -127,7 +127,9 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
   if (cfg_.runtime.warm_up == "always" || (cfg_.runtime.warm_up == "live" && !cfg_.runtime.deterministic)) warmUp();
 }
 
-StereoGraph::~StereoGraph() {
+StereoGraph::~StereoGraph() { waitForAll(); }
+
+void StereoGraph::waitForAll() {
   g_.wait_for_all();
   lz::tsanAcquireHandoff();
 }
@@ -217,6 +219,8 @@ std::vector<cv::Point2f> StereoGraph::footprintPolygon(const FrameHeader& hdr, d
                                   0.5 * cfg_.footprint.size_m + margin_m);
 }
 
+// Every body starts with a TsanHandoffScope, and every try_put from outside releases first: oneTBB's
+// handoffs, told to TSan (lz/core/tsan_handoff.hpp).
 void StereoGraph::build() {
   frame_in_ = std::make_unique<FrameIn>(g_, unlimited,
                                         [](const continue_msg&, FrameIn::gateway_type&) {});
@@ -224,7 +228,7 @@ void StereoGraph::build() {
 
   rectify_ = std::make_unique<tbb::flow::function_node<StereoFrame, RectifiedMsg>>(
       g_, unlimited, [this](const StereoFrame& f) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         mon_.enterGraph();
         RectifiedMsg m;
         m.hdr = headerOf(f);
@@ -241,7 +245,7 @@ void StereoGraph::build() {
 
   match_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, DisparityMsg>>(
       g_, serial, [this](const RectifiedMsg& in) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         DisparityMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -299,7 +303,7 @@ void StereoGraph::build() {
 
   cloud_node_ = std::make_unique<tbb::flow::function_node<DisparityMsg, CloudMsg>>(
       g_, unlimited, [this](const DisparityMsg& in) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         CloudMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -322,7 +326,7 @@ void StereoGraph::build() {
 
   grid_node_ = std::make_unique<tbb::flow::function_node<CloudMsg, VerdictMsg>>(
       g_, unlimited, [this](const CloudMsg& in) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         VerdictMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -356,7 +360,7 @@ void StereoGraph::build() {
 
   homography_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, MonoMsg>>(
       g_, serial, [this](const RectifiedMsg& in) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         MonoMsg m;
         m.hdr = in.hdr;
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
@@ -390,7 +394,7 @@ void StereoGraph::build() {
 
   decide_ = std::make_unique<tbb::flow::function_node<Joined, DecisionMsg>>(
       g_, unlimited, [this](const Joined& joined) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         const VerdictMsg& st = std::get<0>(joined);
         const MonoMsg& mo = std::get<1>(joined);
         const bool stereo_on = cfg_.fusion.cues != "mono";
@@ -462,7 +466,7 @@ void StereoGraph::build() {
 
   sink_node_ = std::make_unique<tbb::flow::function_node<DecisionMsg, continue_msg>>(
       g_, serial, [this](const DecisionMsg& in) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         const int64_t t0 = steadyNowNs(), cpu0 = threadCpuNs();
         mon_.enter(Stage::Sink);
         try {
@@ -478,7 +482,7 @@ void StereoGraph::build() {
 
   overlay_ = std::make_unique<tbb::flow::function_node<VerdictMsg, continue_msg, tbb::flow::rejecting>>(
       g_, serial, [this](const VerdictMsg& in) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         if (cfg_.outputs.overlay_dir.empty() || !in.grid || !in.verdict || !in.left_rect) return continue_msg();
         if (overlay_count_.fetch_add(1) % static_cast<uint64_t>(cfg_.outputs.overlay_every) != 0) {
           return continue_msg();
@@ -498,7 +502,7 @@ void StereoGraph::build() {
 
   imu_node_ = std::make_unique<tbb::flow::function_node<ImuSample, continue_msg>>(
       g_, serial, [this](const ImuSample& s) {
-        const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+        const lz::TsanHandoffScope handoff;
         const int64_t t0 = steadyNowNs();
         mon_.enter(Stage::Imu);
         // Classify before the filter (it rejects silently) so that the decisions can say why there
@@ -551,14 +555,14 @@ void StereoGraph::build() {
   } else if (cues == "stereo") {
     stereo_alone_ = std::make_unique<tbb::flow::function_node<VerdictMsg, Joined>>(
         g_, unlimited, [](const VerdictMsg& v) {
-          const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+          const lz::TsanHandoffScope handoff;
           return Joined(v, MonoMsg{v.hdr, nullptr, 0});
         });
     tbb::flow::make_edge(*grid_node_, *stereo_alone_);
     tbb::flow::make_edge(*stereo_alone_, *decide_);
   } else {
     mono_alone_ = std::make_unique<tbb::flow::function_node<MonoMsg, Joined>>(g_, unlimited, [](const MonoMsg& m) {
-      const lz::TsanHandoffScope handoff;  // oneTBB's handoff, told to TSan
+      const lz::TsanHandoffScope handoff;
       VerdictMsg v;
       v.hdr = m.hdr;
       return Joined(std::move(v), m);

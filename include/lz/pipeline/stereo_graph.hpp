@@ -58,7 +58,9 @@ class StereoGraph {
   StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib, LatencyMonitor& mon, DecisionSink& sink);
   ~StereoGraph();
 
-  tbb::flow::graph& graph() { return g_; }
+  /// Waits until the graph has no task left (call it inside the arena the graph runs in). What its
+  /// bodies wrote is then visible to the caller, also to TSan (lz/core/tsan_handoff.hpp).
+  void waitForAll();
   /// The entry limiter; frames go in through admission().offer().
   FrameAdmission& admission() { return *admission_; }
   /// IMU samples submitted and not yet through the IMU node (any thread).
