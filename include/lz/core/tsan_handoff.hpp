@@ -10,8 +10,7 @@
 // buffer of new addresses, the graph stalled for over a second, and the tests in
 // tests/runtime/fault_injection_test.cpp failed 2 runs in 11. With the marks: 440 suppressions,
 // FindRacyAddress gone from the profile, and 15 runs in 15 passed. The whole TSan suite, with the
-// marks, still had 134240 suppressed reports, 113548 of them OpenCV core's own copies; with those
-// unchecked (called_from_lib in tests/sanitizers/tsan.supp), 8785.
+// marks, matches about 9600 suppressions (scripts/sanitize.sh tsan prints the count).
 //
 // The marks: a node body or loop chunk acquires at its start and releases at its end, and a thread
 // that hands work to oneTBB (a try_put from outside the graph, a loop's caller) releases before it
