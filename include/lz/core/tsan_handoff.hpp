@@ -33,6 +33,14 @@
 #endif
 
 namespace lz {
+// The marks' names differ with and without TSan (an inline namespace, invisible to callers), so that
+// a file built without TSan (lz_sim is) that included this header would not give the linker two
+// different bodies under one name.
+#ifdef LZ_TSAN_HANDOFF
+inline namespace tsan_marks_on {
+#else
+inline namespace tsan_marks_off {
+#endif
 
 #ifdef LZ_TSAN_HANDOFF
 inline char g_tsan_handoff = 0;  ///< the one address every mark uses (never read or written)
@@ -64,4 +72,5 @@ class TsanForkJoinScope {
   TsanForkJoinScope& operator=(const TsanForkJoinScope&) = delete;
 };
 
+}  // inline namespace tsan_marks_on / tsan_marks_off
 }  // namespace lz
