@@ -10,6 +10,9 @@
 //     Chrome trace (one track per node, the frame seq on each slice).
 //  3. the sequential baseline (lz/pipeline/sequential_baseline.hpp) on the same frames, as fast as
 //     a plain loop goes: the graph's throughput is reported against it.
+// For each pass, the share of the machine's CPU time that other processes took
+// (lz/pipeline/machine_load.hpp), with a warning when it is over 10 %, and one when the two CPU
+// passes disagree by over 15 % (a slower host, which /proc/stat does not show).
 // Report on stdout; exit 0 ok, 2 bad input or config, 1 internal error.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -17,15 +20,21 @@
 #include "cli_util.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <iostream>
+#include <optional>
 #include <opencv2/core.hpp>
+#include <string>
 #include <thread>
 #include <time.h>
+#include <utility>
+#include <vector>
 
 #include "lz/core/error.hpp"
 #include "lz/pipeline/critical_path.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/heap_policy.hpp"
+#include "lz/pipeline/machine_load.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
 #include "lz/pipeline/sequential_baseline.hpp"
@@ -41,12 +50,35 @@ struct Pass {
   double elapsed_s = 0;
   double cpu_s = 0;  ///< process CPU during the run (every thread: TBB workers, OpenCV's, the source's)
   uint64_t decisions = 0;
+  double other_share = -1;  ///< what other processes took of the machine's CPU time (0..1), -1 unknown
 };
 
 double processCpuS() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// The machine's CPU times now, or nothing when /proc/stat cannot be read (its error is kept in
+/// `why`: the shares are then printed as unknown, the figures still stand).
+std::optional<lz::pipeline::MachineCpuTimes> machineCpuNow(std::string& why) {
+  try {
+    return lz::pipeline::readMachineCpuTimes();
+  } catch (const lz::InputError& e) {
+    why = e.what();
+    return std::nullopt;
+  }
+}
+
+/// Runs `run` and fills the pass's process CPU time and the other processes' share around it.
+template <typename Run>
+void measureAround(Pass& p, std::string& load_why, Run&& run) {
+  const auto m0 = machineCpuNow(load_why);
+  const double cpu0 = processCpuS();
+  run();
+  p.cpu_s = processCpuS() - cpu0;
+  const auto m1 = machineCpuNow(load_why);
+  if (m0 && m1) p.other_share = lz::pipeline::otherLoadShare(*m0, *m1, p.cpu_s);
 }
 
 /// How the heap is prepared before each pass (lz::pipeline::prepareHeap after the source has
@@ -58,17 +90,17 @@ struct HeapPrep {
 };
 
 Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner, const HeapPrep& heap,
-             lz::pipeline::HugePageResult* huge = nullptr) {
+             std::string& load_why, lz::pipeline::HugePageResult* huge = nullptr) {
   auto source = lz::pipeline::makeSource(cfg);  // the simulator renders ahead here, outside the CPU count
   if (heap.prefault_bytes > 0 || heap.huge_pages) {
     const auto prep = lz::pipeline::prepareHeap(heap.prefault_bytes, heap.huge_pages);
     if (huge) *huge = prep.huge;
   }
   Pass p;
-  const double cpu0 = processCpuS();
-  const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
-  p.cpu_s = processCpuS() - cpu0;
-  p.elapsed_s = r.elapsed_s;
+  measureAround(p, load_why, [&] {
+    const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
+    p.elapsed_s = r.elapsed_s;
+  });
   return p;
 }
 
@@ -115,6 +147,7 @@ int main(int argc, char** argv) {
     const lz::pipeline::HeapPolicyResult heap = lz::pipeline::useHeapPolicy(cfg.runtime.memory);
     const HeapPrep heap_prep{lz::pipeline::prefaultBytes(heap, cfg.runtime.prefault_mb), heap.keep && cfg.runtime.huge_pages};
     const bool stereo = cfg.fusion.cues != "mono", mono = cfg.fusion.cues != "stereo";
+    std::string load_why;  // why /proc/stat could not be read ("" when it could)
 
     // 1. Alone.
     lz::pipeline::GraphConfig alone_cfg = cfg;
@@ -128,7 +161,7 @@ int main(int argc, char** argv) {
     lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
     alone.monitor().setTrace(&alone_trace);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one node at a time)..." << std::endl;
-    const Pass alone_pass = runPass(alone_lat_cfg, alone, heap_prep);
+    const Pass alone_pass = runPass(alone_lat_cfg, alone, heap_prep, load_why);
     const LatencyMonitor& a = alone.monitor();
     lz::pipeline::StageMs mean_ms{};
     for (int i = 0; i < LatencyMonitor::kStages; ++i) mean_ms[static_cast<size_t>(i)] = meanMs(a, static_cast<Stage>(i));
@@ -151,11 +184,15 @@ int main(int argc, char** argv) {
       const int cv_threads = cv::getNumThreads();
       cv::setNumThreads(1);
       lz::pipeline::PipelineRunner serial(alone_cfg);
-      const Pass pass = runPass(alone_cfg, serial, heap_prep);
+      const Pass pass = runPass(alone_cfg, serial, heap_prep, load_why);
       cv::setNumThreads(cv_threads);
+      return pass;
+    };
+    const auto cpuMsPerFrame = [](const Pass& pass) {
       return pass.decisions > 0 ? 1000.0 * pass.cpu_s / static_cast<double>(pass.decisions) : 0.0;
     };
-    const double cpu_before_ms = cpuPass("before the live pass");
+    const Pass cpu_before = cpuPass("before the live pass");
+    const double cpu_before_ms = cpuMsPerFrame(cpu_before);
     double stage_sum_ms = 0;
     for (Stage s : {Stage::Rectify, Stage::Match, Stage::Cloud, Stage::Grid, Stage::Homography, Stage::Decide, Stage::Sink}) {
       stage_sum_ms += meanMs(a, s);
@@ -171,18 +208,21 @@ int main(int argc, char** argv) {
     std::cerr << "lz-profile: live pass (" << frames << " frames at " << rate_hz << " Hz, " << cfg.runtime.threads
               << " threads)..." << std::endl;
     lz::pipeline::HugePageResult live_huge;
-    const Pass p = runPass(cfg, live, heap_prep, &live_huge);
+    const Pass p = runPass(cfg, live, heap_prep, load_why, &live_huge);
     const LatencyMonitor& m = live.monitor();
     const double throughput = p.elapsed_s > 0 ? static_cast<double>(p.decisions) / p.elapsed_s : 0.0;
 
-    const double cpu_after_ms = cpuPass("after the live pass");
+    const Pass cpu_after = cpuPass("after the live pass");
+    const double cpu_after_ms = cpuMsPerFrame(cpu_after);
     const double cpu_per_frame_ms = 0.5 * (cpu_before_ms + cpu_after_ms);
     const double bound_hz = cpu_per_frame_ms > 0 ? 1000.0 * cores / cpu_per_frame_ms : 0.0;
 
     // 3. The sequential baseline: the same algorithms in one plain loop, as fast as it goes.
     std::cerr << "lz-profile: sequential baseline (" << frames << " frames, plain loop)..." << std::endl;
     auto baseline_source = lz::pipeline::makeSource(alone_cfg);
-    const lz::pipeline::BaselineResult base = lz::pipeline::runSequentialBaseline(cfg, *baseline_source);
+    lz::pipeline::BaselineResult base;
+    Pass base_pass;
+    measureAround(base_pass, load_why, [&] { base = lz::pipeline::runSequentialBaseline(cfg, *baseline_source); });
 
     const std::string pinned = cfg.runtime.pin_threads
                                    ? " (pinned: " + lz::pipeline::pinPlan(cfg.runtime.threads, lz::pipeline::allowedCpus()) + ")"
@@ -235,6 +275,40 @@ int main(int argc, char** argv) {
                              bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0,
                              critical_ms > 0 ? e.p50_ms / critical_ms : 0.0, fp.p99_ms > 0 ? e.p99_ms / fp.p99_ms : 0.0,
                              fp.p50_ms > 0 ? e.p50_ms / fp.p50_ms : 0.0);
+    // What other processes took of the machine while each pass ran: a neighbour's load shows up
+    // in a pass's figures, not as a failure.
+    const std::pair<const char*, const Pass*> passes[] = {{"alone", &alone_pass},
+                                                          {"CPU before", &cpu_before},
+                                                          {"live", &p},
+                                                          {"CPU after", &cpu_after},
+                                                          {"baseline", &base_pass}};
+    std::string shares;
+    std::vector<std::string> disturbed;
+    for (const auto& [name, pass] : passes) {
+      // Whole percent, and the warning decided on that figure, so that the line and it agree.
+      const int percent = static_cast<int>(std::lround(100.0 * pass->other_share));
+      shares += fmt::format("{}{} {}", shares.empty() ? "" : ", ", name,
+                            pass->other_share < 0 ? std::string("unknown") : fmt::format("{} %", percent));
+      if (percent > 100.0 * lz::pipeline::kDisturbedLoadShare) disturbed.push_back(fmt::format("{} ({} %)", name, percent));
+    }
+    std::cout << fmt::format("other processes' share of the machine's CPU time: {}{}\n", shares,
+                             load_why.empty() ? std::string() : " (" + load_why + ")");
+    if (!disturbed.empty()) {
+      std::string list;
+      for (const std::string& d : disturbed) list += (list.empty() ? "" : ", ") + d;
+      std::cout << fmt::format("warning: disturbed passes: {}: other processes took over {:.0f} % of the machine's CPU "
+                               "time while they ran, and their figures are partly the neighbours'; run again on a "
+                               "quiet machine\n",
+                               list, 100.0 * lz::pipeline::kDisturbedLoadShare);
+    }
+    const double cpu_fast_ms = std::min(cpu_before_ms, cpu_after_ms), cpu_slow_ms = std::max(cpu_before_ms, cpu_after_ms);
+    if (cpu_fast_ms > 0 && cpu_slow_ms > (1.0 + lz::pipeline::kCpuPassDrift) * cpu_fast_ms) {
+      std::cout << fmt::format("warning: the machine's speed changed: the CPU passes before and after the live pass took "
+                               "{:.2f} and {:.2f} ms per frame for the same work ({:.0f} % apart, over {:.0f} %); the "
+                               "throughput bound and \"reached\" are uncertain by as much; run again\n",
+                               cpu_before_ms, cpu_after_ms, 100.0 * (cpu_slow_ms / cpu_fast_ms - 1.0),
+                               100.0 * lz::pipeline::kCpuPassDrift);
+    }
     if (!alone_trace_path.empty()) {
       alone_trace.write(alone_trace_path);
       std::cout << fmt::format("alone trace: {} ({} slices)\n", alone_trace_path, alone_trace.size());

@@ -2,12 +2,14 @@
 // ratios, and the Chrome trace has one track per node with the frame seq on each slice.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 #include <string>
 
+#include "lz/pipeline/machine_load.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -37,6 +39,19 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   for (const char* node : {"rectify", "match", "cloud", "grid", "homography", "decide", "sink"}) {
     EXPECT_TRUE(std::regex_search(out, std::regex(std::string("\\n") + node + " +[0-9.]+ \\| +[0-9]+"))) << node << "\n" << out;
   }
+  // Each pass's share of the machine taken by other processes, and the warning exactly when one is
+  // over 10 % (whatever this machine is doing now).
+  std::smatch load;
+  ASSERT_TRUE(std::regex_search(out, load,
+                                std::regex("other processes' share of the machine's CPU time: alone ([0-9]+) %, CPU before "
+                                           "([0-9]+) %, live ([0-9]+) %, CPU after ([0-9]+) %, baseline ([0-9]+) %\n")))
+      << out;
+  bool over = false;
+  for (size_t i = 1; i <= 5; ++i) {
+    EXPECT_LE(std::stoi(load[i]), 100) << out;
+    over = over || std::stoi(load[i]) > 100.0 * lz::pipeline::kDisturbedLoadShare;
+  }
+  EXPECT_EQ(out.find("warning: disturbed passes: ") != std::string::npos, over) << out;
   const double critical = figure(out, "critical path \\(alone\\): ([0-9.]+) ms");
   const double bound = figure(out, "throughput bound: ([0-9.]+) decisions/s");
   const double reached = figure(out, "reached: ([0-9.]+) of the throughput bound");
@@ -80,6 +95,16 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   EXPECT_GT(cpu_before, 0.0) << out;
   EXPECT_GT(cpu_after, 0.0) << out;
   EXPECT_NEAR(cpu, 0.5 * (cpu_before + cpu_after), 0.02) << "the bound's CPU per frame is the mean of the two passes\n" << out;
+  // The speed warning exactly when the two passes disagree by over kCpuPassDrift (away from the
+  // edge, where the printed figures' rounding could tip it).
+  const double drift = std::max(cpu_before, cpu_after) / std::min(cpu_before, cpu_after) - 1.0;
+  const bool speed_warning = out.find("warning: the machine's speed changed: ") != std::string::npos;
+  if (drift > lz::pipeline::kCpuPassDrift + 0.01) {
+    EXPECT_TRUE(speed_warning) << out;
+  }
+  if (drift < lz::pipeline::kCpuPassDrift - 0.01) {
+    EXPECT_FALSE(speed_warning) << out;
+  }
   const double cores = figure(out, "decisions/s = ([0-9]+) cores /");
   EXPECT_GE(cores, 1.0) << out;
   EXPECT_NEAR(bound, 1000.0 * cores / cpu, 0.02 * bound + 0.01) << "bound = cores / CPU per frame\n" << out;

@@ -1,0 +1,129 @@
+// lz::pipeline::readMachineCpuTimes / otherLoadShare: /proc/stat's format, and on this machine that
+// another process's CPU time is counted and our own is not.
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "lz/core/error.hpp"
+#include "lz/pipeline/machine_load.hpp"
+
+namespace {
+
+using lz::pipeline::MachineCpuTimes;
+using lz::pipeline::otherLoadShare;
+using lz::pipeline::readMachineCpuTimes;
+
+std::string writeFile(const std::string& name, const std::string& text) {
+  const std::string path = (std::filesystem::temp_directory_path() / (name + "." + std::to_string(getpid()))).string();
+  std::ofstream(path) << text;
+  return path;
+}
+
+double processCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void spin(double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  volatile unsigned long x = 0;
+  while (std::chrono::steady_clock::now() < end) x = x + 1;
+}
+
+double childrenCpuS() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+TEST(MachineLoad, ReadsTheCpuLineInTicks) {
+  const std::string path = writeFile("lz_stat", "cpu  100 20 30 400 50 6 7 8 9 10\ncpu0 1 2 3 4 5 6 7 8 0 0\nintr 1\n");
+  const MachineCpuTimes t = readMachineCpuTimes(path);
+  const double tick = 1.0 / static_cast<double>(sysconf(_SC_CLK_TCK));
+  EXPECT_NEAR(t.busy_s, (100 + 20 + 30 + 6 + 7 + 8) * tick, 1e-9) << "user nice system irq softirq steal";
+  EXPECT_NEAR(t.total_s, (100 + 20 + 30 + 400 + 50 + 6 + 7 + 8) * tick, 1e-9) << "and idle, iowait";
+  std::filesystem::remove(path);
+}
+
+TEST(MachineLoad, ABadFileNamesTheFileAndTheField) {
+  const std::string short_line = writeFile("lz_stat_short", "cpu  100 20 30\n");
+  const std::string no_cpu = writeFile("lz_stat_nocpu", "cpu0 1 2 3 4 5 6 7 8\nintr 1\n");
+  const std::string missing = short_line + ".missing";
+  for (const std::string& path : {short_line, no_cpu, missing}) {
+    try {
+      readMachineCpuTimes(path);
+      ADD_FAILURE() << path << " was accepted";
+    } catch (const lz::InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_NE(what.find("cpu"), std::string::npos) << what;
+    }
+  }
+  std::filesystem::remove(short_line);
+  std::filesystem::remove(no_cpu);
+}
+
+TEST(MachineLoad, ShareIsOthersOverCapacityAndClamped) {
+  const MachineCpuTimes a{10.0, 100.0}, b{13.0, 110.0};
+  EXPECT_NEAR(otherLoadShare(a, b, 1.0), 0.2, 1e-12);  // 3 s busy, 1 of them ours, over 10 s
+  EXPECT_EQ(otherLoadShare(a, b, 5.0), 0.0);           // more own CPU than the ticks counted: 0
+  EXPECT_EQ(otherLoadShare(a, a, 0.0), 0.0);           // no time passed
+}
+
+// Our own busy thread is not "other"; a child process that spins is, by about its CPU time.
+TEST(MachineLoad, AnotherProcessIsCountedAndOurOwnCpuIsNot) {
+  const double spin_s = 0.6;
+  {
+    const MachineCpuTimes m0 = readMachineCpuTimes();
+    const double cpu0 = processCpuS();
+    spin(spin_s);
+    const double own = processCpuS() - cpu0;
+    const MachineCpuTimes m1 = readMachineCpuTimes();
+    const double capacity = m1.total_s - m0.total_s;
+    ASSERT_GT(capacity, 0.0);
+    // Counted as other, our spin would be own / capacity (0.5 on 2 CPUs).
+    std::cout << "[ info ] own spin: " << own << " s of " << capacity << " s, other share "
+              << otherLoadShare(m0, m1, own) << "\n";
+    EXPECT_LT(otherLoadShare(m0, m1, own), 0.5 * own / capacity) << "own " << own << " s of " << capacity << " s";
+  }
+  {
+    const double children0 = childrenCpuS();
+    const MachineCpuTimes m0 = readMachineCpuTimes();
+    const double cpu0 = processCpuS();
+    std::cout.flush();  // the child must not write the parent's buffered output again
+    std::fflush(stdout);
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      spin(spin_s);
+      _exit(0);
+    }
+    int status = 0;
+    ASSERT_EQ(waitpid(pid, &status, 0), pid);
+    const double own = processCpuS() - cpu0;
+    const MachineCpuTimes m1 = readMachineCpuTimes();
+    const double child = childrenCpuS() - children0;
+    const double capacity = m1.total_s - m0.total_s;
+    ASSERT_GT(child, 0.5 * spin_s);
+    std::cout << "[ info ] child spin: " << child << " s of " << capacity << " s, other share "
+              << otherLoadShare(m0, m1, own) << "\n";
+    // At least the child's CPU time, less a tick per CPU for the counters' granularity.
+    const double tick = 1.0 / static_cast<double>(sysconf(_SC_CLK_TCK));
+    const double cpus = capacity / spin_s;
+    EXPECT_GE(otherLoadShare(m0, m1, own) * capacity, child - 2.0 * cpus * tick)
+        << "child " << child << " s, capacity " << capacity << " s";
+  }
+}
+
+}  // namespace
