@@ -12,7 +12,7 @@
 //     a plain loop goes: the graph's throughput is reported against it.
 // For each pass, the share of the machine's CPU time that other processes took
 // (lz/pipeline/machine_load.hpp), with a warning when it is over 10 %, and one when the two CPU
-// passes disagree by over 15 % (a slower host, which /proc/stat does not show).
+// passes disagree by over 15 % (what /proc/stat does not show: a slower host, the CPU's clock).
 // Report on stdout; exit 0 ok, 2 bad input or config, 1 internal error.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -302,12 +302,15 @@ int main(int argc, char** argv) {
                                list, 100.0 * lz::pipeline::kDisturbedLoadShare);
     }
     const double cpu_fast_ms = std::min(cpu_before_ms, cpu_after_ms), cpu_slow_ms = std::max(cpu_before_ms, cpu_after_ms);
-    if (cpu_fast_ms > 0 && cpu_slow_ms > (1.0 + lz::pipeline::kCpuPassDrift) * cpu_fast_ms) {
-      std::cout << fmt::format("warning: the machine's speed changed: the CPU passes before and after the live pass took "
-                               "{:.2f} and {:.2f} ms per frame for the same work ({:.0f} % apart, over {:.0f} %); the "
-                               "throughput bound and \"reached\" are uncertain by as much; run again\n",
-                               cpu_before_ms, cpu_after_ms, 100.0 * (cpu_slow_ms / cpu_fast_ms - 1.0),
-                               100.0 * lz::pipeline::kCpuPassDrift);
+    // Whole percent, and the warning decided on that figure, as for the shares above.
+    const long drift_percent = cpu_fast_ms > 0 ? std::lround(100.0 * (cpu_slow_ms / cpu_fast_ms - 1.0)) : 0;
+    if (drift_percent > std::lround(100.0 * lz::pipeline::kCpuPassDrift)) {
+      std::cout << fmt::format("warning: the CPU passes disagree: before and after the live pass they took {:.2f} and "
+                               "{:.2f} ms per frame for the same work ({} % apart, over {:.0f} %): something this "
+                               "report does not show (a slower host, the CPU's clock, the memory state) changed "
+                               "during the run, and the throughput bound and \"reached\" are uncertain by as much; "
+                               "run again\n",
+                               cpu_before_ms, cpu_after_ms, drift_percent, 100.0 * lz::pipeline::kCpuPassDrift);
     }
     if (!alone_trace_path.empty()) {
       alone_trace.write(alone_trace_path);

@@ -22,9 +22,16 @@ MachineCpuTimes readMachineCpuTimes(const std::string& path) {
     // user nice system idle iowait irq softirq steal [guest guest_nice]
     std::array<unsigned long long, 8> v{};
     for (size_t i = 0; i < v.size(); ++i) {
-      if (!(ls >> v[i])) {
-        throw InputError(path, "cpu", "8 tick counters after \"cpu\" (user nice system idle iowait irq softirq steal), got: " + line);
+      // Digits only: operator>> into an unsigned type would take "-5" and wrap it.
+      std::string token;
+      const bool digits = (ls >> token) && token.size() <= 19 &&
+                          std::all_of(token.begin(), token.end(), [](char c) { return c >= '0' && c <= '9'; });
+      if (!digits) {
+        throw InputError(path, "cpu",
+                         "8 tick counters (whole numbers) after \"cpu\" (user nice system idle iowait irq softirq steal), got: " +
+                             line);
       }
+      v[i] = std::stoull(token);
     }
     const long hz = sysconf(_SC_CLK_TCK);
     const double tick_s = 1.0 / static_cast<double>(hz > 0 ? hz : 100);

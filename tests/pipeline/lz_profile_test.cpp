@@ -98,7 +98,7 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   // The speed warning exactly when the two passes disagree by over kCpuPassDrift (away from the
   // edge, where the printed figures' rounding could tip it).
   const double drift = std::max(cpu_before, cpu_after) / std::min(cpu_before, cpu_after) - 1.0;
-  const bool speed_warning = out.find("warning: the machine's speed changed: ") != std::string::npos;
+  const bool speed_warning = out.find("warning: the CPU passes disagree: ") != std::string::npos;
   if (drift > lz::pipeline::kCpuPassDrift + 0.01) {
     EXPECT_TRUE(speed_warning) << out;
   }

@@ -4,10 +4,10 @@
 //
 // lz-profile times five passes one after another; on a shared machine (a CI runner, a build in
 // another terminal) one of them can lose a core to another process, and its figures then say more
-// about the neighbour than about the graph (a live p99 of 1.34 x the critical path, where the runs
-// before and after gave 1.27 and 1.26). /proc/stat counts the CPU time of every process on every
-// CPU; the machine's busy time over a pass, less this process's own CPU time over the same pass,
-// is what the others took. A slower host is seen another way (kCpuPassDrift below).
+// about the neighbour than about the graph. /proc/stat counts the CPU time of every process on
+// every CPU (and steal time, where the hypervisor reports it); the machine's busy time over a pass,
+// less this process's own CPU time over the same pass, is what the others took. What it cannot see
+// is covered another way (kCpuPassDrift below).
 //
 // Threading: plain functions, any thread. Units: seconds of CPU time (summed over CPUs).
 #include <string>
@@ -28,19 +28,21 @@ MachineCpuTimes readMachineCpuTimes(const std::string& path = "/proc/stat");
 /// The share of the machine's CPU capacity between `before` and `after` that went to other
 /// processes: (busy - own_cpu_s) / total, clamped to [0, 1]. own_cpu_s: this process's CPU time
 /// over the same interval (CLOCK_PROCESS_CPUTIME_ID). 0 when no time passed. /proc/stat counts in
-/// 10 ms ticks per CPU: over a pass of a few seconds on 2 CPUs that is about 1 % of the figure.
+/// ticks (10 ms) per CPU, so the share is off by up to about 2 / T percentage points for an
+/// interval of T seconds (two ticks per CPU against T seconds per CPU).
 double otherLoadShare(const MachineCpuTimes& before, const MachineCpuTimes& after, double own_cpu_s);
 
-/// A share above this makes lz-profile warn that the pass was disturbed (one core of 10 busy with
-/// something else).
+/// lz-profile warns that a pass was disturbed when its share, as printed (whole percent), is over
+/// this: a fifth of a core on 2 CPUs.
 inline constexpr double kDisturbedLoadShare = 0.10;
 
-/// What /proc/stat cannot see: a host that runs this VM slower for a while (its steal counter is 0
-/// on the VM this was written on) makes our own CPU time longer, not the others'. lz-profile's two
-/// CPU passes, before and after the live pass, measure the same work: when the slower is more than
-/// this much over the faster, it warns that the machine's speed changed during the run. Seen on a
-/// quiet VM (other processes at 0-3 %): 17.98 against 30.84 ms per frame in one 60-frame run, 22.21
-/// against 20.12 and 18.61 against 18.27 in the next two.
+/// What /proc/stat does not show makes our own CPU time longer instead: a host that runs this VM
+/// slower for a while (the steal counter is 0 on the VM this was written on), the CPU's clock, the
+/// memory state a pass leaves behind. lz-profile's two CPU passes, before and after the live pass,
+/// measure the same work; when the slower is more than this much over the faster (as printed,
+/// whole percent), it warns that they disagree. Seen on a quiet VM (other processes at 0-3 %):
+/// 17.98 against 30.84 ms per frame in one 60-frame run, 22.21 against 20.12 and 18.61 against
+/// 18.27 in the next two; the cause of the first was not found.
 inline constexpr double kCpuPassDrift = 0.15;
 
 }  // namespace lz::pipeline
