@@ -26,11 +26,11 @@
 #include <opencv2/core.hpp>
 #include <string>
 #include <thread>
-#include <time.h>
 #include <utility>
 #include <vector>
 
 #include "lz/core/error.hpp"
+#include "lz/core/time.hpp"
 #include "lz/pipeline/critical_path.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/heap_policy.hpp"
@@ -53,11 +53,7 @@ struct Pass {
   double other_share = -1;  ///< what other processes took of the machine's CPU time (0..1), -1 unknown
 };
 
-double processCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double processCpuS() { return lz::nsToS(lz::processCpuNs()); }
 
 /// The machine's CPU times now, or nothing when /proc/stat cannot be read (its error is kept in
 /// `why`: the shares are then printed as unknown, the figures still stand).

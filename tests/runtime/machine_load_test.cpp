@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +14,7 @@
 #include <utility>
 
 #include "lz/core/error.hpp"
+#include "lz/core/time.hpp"
 #include "lz/pipeline/machine_load.hpp"
 
 namespace {
@@ -29,11 +29,7 @@ std::string writeFile(const std::string& name, const std::string& text) {
   return path;
 }
 
-double processCpuS() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double processCpuS() { return lz::nsToS(lz::processCpuNs()); }
 
 double wallS() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();

@@ -27,6 +27,14 @@ inline int64_t threadCpuNs() {
   return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
+/// CPU time consumed by the whole process so far (every thread), in nanoseconds
+/// (CLOCK_PROCESS_CPUTIME_ID; 0 if the clock is unavailable).
+inline int64_t processCpuNs() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0;
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
 /// Page faults taken by the calling thread so far, minor and major (getrusage RUSAGE_THREAD; -1 if
 /// unavailable). On a VM a minor fault costs microseconds: a stage that touches memory it has not
 /// touched before pays them on the critical path.
