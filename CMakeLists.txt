@@ -51,6 +51,13 @@ pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)  # needs libusb-1.
 lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb PkgConfig::ARAVIS opencv_videoio opencv_imgproc)
 lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_mono lz_fusion lz_mavlink
                         TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
+# The built-in graph (every app without --graph) is graphs/sim-descent.yaml, compiled in, so that the
+# two cannot drift apart; an edit of the file re-runs CMake.
+set(LZ_BUILT_IN_GRAPH ${PROJECT_SOURCE_DIR}/graphs/sim-descent.yaml)
+file(READ ${LZ_BUILT_IN_GRAPH} LZ_BUILT_IN_GRAPH_TEXT)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${LZ_BUILT_IN_GRAPH})
+configure_file(cmake/built_in_graph.cpp.in ${PROJECT_BINARY_DIR}/generated/built_in_graph.cpp @ONLY)
+target_sources(lz_pipeline PRIVATE ${PROJECT_BINARY_DIR}/generated/built_in_graph.cpp)
 
 add_subdirectory(src/apps)
 

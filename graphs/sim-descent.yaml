@@ -1,12 +1,14 @@
-# The built-in simulated descent: a ZED-like rig (1280x720, f = 700 px, 0.12 m baseline, mild
-# distortion, 0.3 deg misalignment) descending from 6 m to 1 m at 0.5 m/s over flat ground, with
-# a 200 Hz IMU (noise + bias). This is what lz-pipeline runs with no --graph.
+# The built-in graph: what lz-pipeline runs with no --graph, and scripts/demo.sh. The simulated
+# ZED-like rig (1280x720, f = 700 px, B = 0.12 m, mild distortion, 0.3 deg misalignment) at 30 Hz
+# with a 200 Hz IMU, descending from 6 m to 1 m at 0.5 m/s over flat ground, on the fast path: the
+# footprint matched at a fixed ground sampling, the rest of the image coarse, the homography grid
+# dense only over the footprint. graphs/paper.yaml is the paper's configuration, for comparison.
 # Every key is optional; `lz-pipeline --print-config` lists them all with their meaning.
 source:
   type: sim
   realtime: true
 sim:
-  fps: 20
+  fps: 30                 # the rig's camera rate
   seed: 1
   scene:
     type: flat
@@ -18,15 +20,19 @@ sim:
     baseline_m: 0.12
   trajectory:
     start_alt_m: 6.0
-    end_alt_m: 1.0
+    end_alt_m: 1.0        # touchdown: f*B/1.0 = 84 px, inside the 96 searched
     descent_mps: 0.5
     sway_deg: 3.0
 rectify:
   alpha: 0
+  parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm
-  num_disparities: 96     # 1 m altitude is 84 px of disparity at f = 700 px, B = 0.12 m
+  num_disparities: 96     # reaches f*B/96 = 0.88 m: 1 m ground (84 px) plus 3 deg of sway stays 2 steps inside
   block_size: 15
+  region: true            # the footprint region fine, the rest of the image at 1/2 (cells around it)
+  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_close_min_box_px: 180  # once the 1/2 pass alone spans that box (below 2.9 m here), it decides alone
 imu:
   beta: 0.05
 grid:
@@ -37,7 +43,11 @@ footprint:
   size_m: 1.0
   max_slope_deg: 10
   max_roughness_m: 0.05
+mono:
+  outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
+  region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing
 runtime:
   threads: 2
-  max_in_flight: 1   # on 2 cores 1 beats 2: 30 vs 25 fps, 39 vs 86 ms p50 (OpenCV parallelises inside stages)
+  max_in_flight: 2        # the next frame's rectify and homography fill the cores while this one's match ends
+  pin_threads: true       # worker slot i on CPU i: the scheduler cannot queue both workers on one core
   decision_deadline_ms: 150

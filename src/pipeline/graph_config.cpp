@@ -153,6 +153,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("min_coverage", f.min_coverage, 0, 1, "valid/expected points below this => unknown");
     c.field("max_edge_gap_m", f.max_edge_gap_m, 0, 10,
             "a cell not seen this close to one of its edges (an occluded strip) => unknown; at least 3 sample spacings");
+    c.field("max_range_edge_share", f.max_range_edge_share, 0, 1,
+            "more of the footprint's points than this share at an end of the disparity range searched => unknown (ground beyond the range)");
   });
   b.section("mono", [&](ConfigBinder& c) {
     auto& m = g.mono;
@@ -407,7 +409,7 @@ GraphConfig loadGraphConfig(const std::string& path, const std::vector<std::stri
 }
 
 GraphConfig loadGraphConfigOrBuiltIn(const std::string& path, const std::vector<std::string>& overrides) {
-  return path.empty() ? parseGraphConfig("{}", "(built-in)", overrides) : loadGraphConfig(path, overrides);
+  return path.empty() ? parseGraphConfig(builtInGraphText(), "(built-in)", overrides) : loadGraphConfig(path, overrides);
 }
 
 GraphConfig parseGraphConfig(const std::string& yaml_text, const std::string& file,

@@ -122,8 +122,9 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       frames_dropped.load(), frames_expired_waiting.load(), bad_frames.load(), max_in_flight_seen.load(),
       max_in_graph_seen.load(),
       imu_samples.load(), imu_dropped.load());
-  out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range\n", band_frames.load(),
-                     band_fallbacks.load());
+  out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range; {} stereo verdicts UNKNOWN with "
+                     "the ground beyond the range searched\n",
+                     band_frames.load(), band_fallbacks.load(), range_unknown_frames.load());
   out += fmt::format(
       "faults: injected {}; IMU rejected {} non-finite, {} not increasing; IMU time jumps {}, clock resets {}; frame "
       "pairs rejected {} (time skew), {} (size); frame clock went backwards {}\n",

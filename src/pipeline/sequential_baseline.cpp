@@ -39,13 +39,16 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
       fusion::FusionInput in;
       terrain::StereoVerdict verdict;
       if (stereo_on) {
-        const stereo::Disparity d = matcher->compute(l, r);
+        stereo::Disparity d = matcher->compute(l, r);
+        stereo::setSearchRange(d, cfg.matcher.matcher);
         in.attitude_ok = madgwick.initialized();
         if (in.attitude_ok) {
           const Eigen::Matrix3d R_level_rect = levelFromRect(madgwick.q_world_body(), R_cam0_rect);
           const terrain::PointCloud pc = cloud.build(d, R_level_rect);
           verdict = terrain::evaluateFootprint(grid.evaluate(pc), cfg.footprint,
                                                stereo::measurableView(rectifier.geometry(), cfg.matcher.matcher, R_level_rect));
+          (void)terrain::limitToSearchRange(verdict, pc, cfg.footprint,
+                                      rectifier.geometry().K(0, 0) * rectifier.geometry().baseline_m, pc.footprint_median_height_m);
           in.stereo = &verdict;
         }
       }

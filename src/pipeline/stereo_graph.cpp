@@ -345,6 +345,20 @@ void StereoGraph::build() {
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
           terrain::StereoVerdict v = terrain::evaluateFootprint(
               *grid, cfg_.footprint, stereo::measurableView(rectifier_->geometry(), cfg_.matcher.matcher, in.R_level_rect));
+          // Ground nearer or farther than this frame's search could see: UNKNOWN naming the range,
+          // never a slope or a step read off clamped disparities.
+          const auto& geom = rectifier_->geometry();
+          const terrain::RangeLimit lim = terrain::limitToSearchRange(
+              v, *in.cloud, cfg_.footprint, geom.K(0, 0) * geom.baseline_m, in.hdr.footprint_height_m);
+          if (lim.applied) {
+            mon_.range_unknown_frames.fetch_add(1, std::memory_order_relaxed);
+            // The footprint's points could not place the ground: the range's end stands for the
+            // next frames' height (not a median of mismatches), so they name the range too.
+            if (std::isfinite(lim.implied_height_m) &&
+                height_t_ns_.load(std::memory_order_relaxed) == in.hdr.t_sensor_ns) {
+              band_hint_m_.store(lim.implied_height_m, std::memory_order_release);
+            }
+          }
           if (in.coarse_only) {
             // The height for the next frame's region comes from this frame; its coarse map does not
             // vouch for the footprint.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,13 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
   Eigen::Vector3f* out = pts_scratch.data();
   float* zout = depths.data();
   size_t n = 0, m = 0;  // points kept; of those, points in the footprint (their heights go to zout)
+  size_t near_edge = 0, far_edge = 0;  // footprint points at an end of the searched range
+  const bool range_known = disp.search_end_px > 0;
+  // No point passes a threshold of +inf / -inf: an unknown range, or a far end at 0, counts nothing.
+  const float near_thr = range_known ? disp.search_end_px - 2.0f * disp.search_step_px
+                                     : std::numeric_limits<float>::infinity();
+  const float far_thr = range_known && disp.search_min_px > 0 ? disp.search_min_px + disp.search_step_px
+                                                              : -std::numeric_limits<float>::infinity();
 
   for (int v = 0; v < rows; v += s) {
     const float* drow = disp.disp_px.ptr<float>(v);
@@ -82,9 +90,17 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
       zout[m] = -p.z();
       n += keep ? 1 : 0;
       m += in_fp ? 1 : 0;
+      near_edge += (in_fp & (d >= near_thr)) ? 1 : 0;
+      far_edge += (in_fp & (d <= far_thr)) ? 1 : 0;
     }
   }
   cloud.points_level.assign(out, out + n);
+  cloud.footprint_points = m;
+  cloud.footprint_near_edge = near_edge;
+  cloud.footprint_far_edge = far_edge;
+  cloud.search_min_px = disp.search_min_px;
+  cloud.search_end_px = disp.search_end_px;
+  cloud.search_step_px = disp.search_step_px;
 
   if (m > 0) {
     float* const mid = zout + m / 2;

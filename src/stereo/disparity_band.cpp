@@ -50,6 +50,7 @@ BandedMatch::BandedMatch(StereoMatcher& matcher, const MatcherConfig& full, cons
 
 Disparity BandedMatch::full(const cv::Mat& left, const cv::Mat& right) {
   Disparity d = matcher_.compute(left, right);
+  setSearchRange(d, full_);
   ref_valid_share_ = centralValidShare(d.valid);
   return d;
 }
@@ -94,6 +95,9 @@ BandedMatch::Result BandedMatch::compute(const cv::Mat& left, const cv::Mat& rig
     return res;
   }
   res.disparity = std::move(d);
+  res.disparity.search_min_px = static_cast<float>(band.min_disp);
+  res.disparity.search_end_px = static_cast<float>(band.end());
+  res.disparity.search_step_px = 1.0f;
   res.band = band;
   res.banded = true;
   return res;

@@ -45,6 +45,12 @@ void validateMatcherConfig(const MatcherConfig& c) {
           "a number in [0, 255)");
 }
 
+void setSearchRange(Disparity& d, const MatcherConfig& cfg, double to_full) {
+  d.search_min_px = static_cast<float>(cfg.min_disparity * to_full);
+  d.search_end_px = static_cast<float>((cfg.min_disparity + cfg.num_disparities) * to_full);
+  d.search_step_px = static_cast<float>(to_full);
+}
+
 std::unique_ptr<StereoMatcher> makeMatcher(const MatcherConfig& cfg) {
   validateMatcherConfig(cfg);
   if (cfg.type == "bm") return std::make_unique<BlockMatcher>(cfg);

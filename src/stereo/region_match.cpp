@@ -109,7 +109,13 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   const bool close = cfg_.enabled && cfg_.close_min_box_px > 0 && !crop.empty() &&
                      std::min(box.width, box.height) >= cfg_.close_min_box_px * cfg_.coarse_scale;
   if (!coarse_only && !close && (crop.empty() || static_cast<double>(crop.area()) > cfg_.max_region_share * size.area())) {
-    r.disparity = whole ? whole(left, right) : fine_.compute(left, right);
+    if (whole) {
+      r.disparity = whole(left, right);  // the callee records its own range (a band)
+      if (r.disparity.search_end_px <= 0) setSearchRange(r.disparity, full_);
+    } else {
+      r.disparity = fine_.compute(left, right);
+      setSearchRange(r.disparity, full_);
+    }
     return r;
   }
   // The coarse pass over the whole image, upsampled to full size (disparities in full-size pixels).
@@ -122,6 +128,7 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   cv::resize(coarse.disp_px, r.disparity.disp_px, size, 0, 0, cv::INTER_NEAREST);
   r.disparity.disp_px *= static_cast<double>(size.width) / small.width;
   cv::resize(coarse.valid, r.disparity.valid, size, 0, 0, cv::INTER_NEAREST);
+  setSearchRange(r.disparity, coarseMatcherConfig(full_, s), static_cast<double>(size.width) / small.width);
   if (coarse_only || close) {
     r.coarse_only = coarse_only;
     r.close = close;
@@ -143,6 +150,7 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
     Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
     d = std::move(fine.disp_px);
     v = std::move(fine.valid);
+    setSearchRange(r.disparity, full_);
   } else {
     const double t = levelScale(level);
     const ScaledPass& pass = scaled_[static_cast<size_t>(level - 1)];
@@ -157,6 +165,7 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
     cv::resize(fine.disp_px, d, fine_crop.size(), 0, 0, cv::INTER_NEAREST);
     d *= static_cast<double>(fine_crop.width) / small_crop.width;
     cv::resize(fine.valid, v, fine_crop.size(), 0, 0, cv::INTER_NEAREST);
+    setSearchRange(r.disparity, pass.cfg, static_cast<double>(fine_crop.width) / small_crop.width);
     r.fine_scale = t;
   }
   const cv::Rect in_crop(box.x - fine_crop.x, box.y - fine_crop.y, box.width, box.height);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace lz::terrain {
 
@@ -179,6 +180,52 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
     v.reason = "ok";
   }
   return v;
+}
+
+RangeLimit limitToSearchRange(StereoVerdict& v, const PointCloud& cloud, const FootprintConfig& cfg, double fb_px_m,
+                              double prior_height_m) {
+  RangeLimit out;
+  if (!(cloud.search_end_px > 0)) return out;
+  const double lo = cloud.search_min_px, end = cloud.search_end_px, step = cloud.search_step_px;
+  const double n = static_cast<double>(cloud.footprint_points);
+  const double near_share = n > 0 ? static_cast<double>(cloud.footprint_near_edge) / n : 0.0;
+  const double far_share = n > 0 ? static_cast<double>(cloud.footprint_far_edge) / n : 0.0;
+  const auto nearer = [&](const std::string& why) {
+    return fmt::format("ground nearer than the disparity range (needs d > {:.0f}; {})", end, why);
+  };
+  const auto farther = [&](const std::string& why) {
+    return fmt::format("ground farther than the disparity range (needs d < {:.0f}; {})", lo, why);
+  };
+  std::string reason;
+  bool is_near = true;
+  if (near_share > cfg.max_range_edge_share && near_share >= far_share) {
+    reason = nearer(fmt::format("{:.0f}% of the footprint's points at its near end", 100 * near_share));
+  } else if (far_share > cfg.max_range_edge_share) {
+    reason = farther(fmt::format("{:.0f}% of the footprint's points at its far end", 100 * far_share));
+    is_near = false;
+  } else if (std::isfinite(prior_height_m) && prior_height_m > 0 && fb_px_m > 0) {
+    const double d = fb_px_m / prior_height_m;
+    if (d >= end - 2 * step) {
+      reason = nearer(fmt::format("the last height {:.2f} m is d = {:.1f}", prior_height_m, d));
+    } else if (lo > 0 && d <= lo + step) {
+      reason = farther(fmt::format("the last height {:.2f} m is d = {:.1f}", prior_height_m, d));
+      is_near = false;
+    }
+  }
+  if (reason.empty()) return out;
+  out.applied = true;
+  // A Safe footprint was measured whole and inside the range (no points at an end): its own height
+  // stands for the next frame. Anything else cannot place the ground: the range's end does.
+  if (v.safety != CellSafety::Safe && fb_px_m > 0) {
+    const double d_end = is_near ? end : lo;
+    if (d_end > 0) out.implied_height_m = fb_px_m / d_end;
+  }
+  v.safety = CellSafety::Unknown;
+  v.reason = std::move(reason);
+  for (size_t i = 0; i < v.cells.size() && i < v.in_footprint.size(); ++i) {
+    if (v.in_footprint[i]) v.cells[i] = CellSafety::Unknown;
+  }
+  return out;
 }
 
 }  // namespace lz::terrain

@@ -26,7 +26,7 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   const auto cfg = graphFrom("{}");
   EXPECT_EQ(cfg.source.type, "sim");
   EXPECT_EQ(cfg.matcher.matcher.type, "bm");
-  for (const char* g : {"sim-descent.yaml", "sim-descent-720p-64.yaml", "sim-descent-2k.yaml"}) {
+  for (const char* g : {"sim-descent.yaml", "paper.yaml", "sim-descent-720p-64.yaml", "sim-descent-2k.yaml"}) {
     const std::string path = std::string(LZ_SOURCE_DIR) + "/graphs/" + g;
     EXPECT_NO_THROW(lz::pipeline::loadGraphConfig(path)) << path;
   }
@@ -63,7 +63,8 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
 }
 
 TEST(GraphConfig, BuiltInDefaultIsTheSimDescentGraph) {
-  // lz-pipeline without --graph runs the built-in defaults; graphs/sim-descent.yaml spells them out.
+  // lz-pipeline without --graph runs the built-in graph, graphs/sim-descent.yaml compiled in; every
+  // key at its own default is the paper's configuration, graphs/paper.yaml.
   auto body = [](const lz::pipeline::GraphConfig& c) {
     std::ostringstream os;
     lz::pipeline::printGraphConfig(c, os);
@@ -71,7 +72,19 @@ TEST(GraphConfig, BuiltInDefaultIsTheSimDescentGraph) {
     return s.substr(s.find('\n') + 1);  // drop the header line naming the file
   };
   const auto file = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent.yaml");
-  EXPECT_EQ(body(graphFrom("{}")), body(file));
+  const auto built_in = lz::pipeline::loadGraphConfigOrBuiltIn("", {});
+  EXPECT_EQ(body(built_in), body(file));
+  const auto paper = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/paper.yaml");
+  EXPECT_EQ(body(graphFrom("{}")), body(paper));
+  // The default is the fast path, and it sees to touchdown: 1 m is inside its disparity range.
+  EXPECT_TRUE(built_in.matcher.region.enabled);
+  EXPECT_FALSE(paper.matcher.region.enabled);
+  EXPECT_DOUBLE_EQ(built_in.sim.fps, 30);
+  EXPECT_LE(built_in.sim.trajectory.end_alt_m, 1.0);
+  const double fb = built_in.sim.rig.focal_px * built_in.sim.rig.baseline_m;
+  EXPECT_LT(fb / built_in.sim.trajectory.end_alt_m,
+            built_in.matcher.matcher.min_disparity + built_in.matcher.matcher.num_disparities - 4)
+      << "touchdown's disparity at least two coarse steps inside the range";
 }
 
 TEST(GraphConfig, FootprintMustBeWholeCells) {

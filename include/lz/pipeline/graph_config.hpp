@@ -115,9 +115,12 @@ struct GraphConfig {
 GraphConfig loadGraphConfig(const std::string& path);
 /// Applies "section.key=value" overrides (YAML scalars) on top of a loaded config file.
 GraphConfig loadGraphConfig(const std::string& path, const std::vector<std::string>& overrides);
-/// As loadGraphConfig(path, overrides); an empty path gives the built-in defaults (named "(built-in)"
-/// in errors), as every app's --graph does when it is not given.
+/// As loadGraphConfig(path, overrides); an empty path gives the built-in graph (builtInGraphText(),
+/// named "(built-in)" in errors), as every app's --graph does when it is not given.
+/// A GraphConfig{} (every key at its own default) is the paper's configuration, graphs/paper.yaml.
 GraphConfig loadGraphConfigOrBuiltIn(const std::string& path, const std::vector<std::string>& overrides);
+/// The built-in graph's YAML: the text of graphs/sim-descent.yaml, compiled in.
+const char* builtInGraphText();
 /// Same, from YAML text (file is the name used in errors; relative paths resolve against its folder).
 GraphConfig parseGraphConfig(const std::string& yaml_text, const std::string& file,
                              const std::vector<std::string>& overrides = {});

@@ -107,6 +107,7 @@ class LatencyMonitor {
   std::atomic<uint64_t> expired_skips{0};      ///< stage runs skipped because the frame had expired
   std::atomic<uint64_t> band_frames{0};        ///< frames matched on a narrowed disparity band
   std::atomic<uint64_t> band_fallbacks{0};     ///< banded results rejected and rerun on the full range
+  std::atomic<uint64_t> range_unknown_frames{0};  ///< stereo verdicts made UNKNOWN: the ground beyond the disparity range searched
   std::atomic<uint64_t> warm_ups{0};           ///< StereoGraph warm-up passes run (runtime.warm_up)
   std::atomic<uint64_t> region_frames{0};      ///< frames matched on the footprint region (the rest coarse)
   std::atomic<uint64_t> region_bootstrap_frames{0};  ///< frames matched coarse only: no height known yet

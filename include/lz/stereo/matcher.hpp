@@ -13,7 +13,15 @@ namespace lz::stereo {
 struct Disparity {
   cv::Mat disp_px;   ///< CV_32F, left-image disparity in pixels
   cv::Mat valid;     ///< CV_8U, 255 where disp_px is trustworthy
+  /// The disparities searched where the footprint was matched, [search_min_px, search_end_px), in
+  /// disp_px's pixels (a scaled or banded pass's range converted back), and the size of one of that
+  /// pass's disparity steps in the same pixels (1 at full resolution, 2 at half). A true disparity
+  /// outside the range cannot be measured; near its ends BM clamps. search_end_px 0 = not recorded.
+  float search_min_px = 0;
+  float search_end_px = 0;
+  float search_step_px = 1;
 };
+
 
 struct MatcherConfig {
   std::string type = "bm";        ///< bm, bm_wls_lrc, sgbm, sgbm_wls_lrc or elas
@@ -37,6 +45,10 @@ struct MatcherConfig {
   double min_confidence = 0.0;    ///< a pixel is valid only if the WLS confidence (0..255) exceeds this
   ElasConfig elas;                ///< elas (disp_min/disp_max are taken from the range above)
 };
+
+/// Records cfg's range [min_disparity, min_disparity + num_disparities), searched by a pass whose one
+/// pixel is `to_full` of d's pixels (2 for a half-resolution pass upsampled into d), as d's range.
+void setSearchRange(Disparity& d, const MatcherConfig& cfg, double to_full = 1.0);
 
 /// Checks every field; throws lz::InputError("matcher", "matcher.<key>", expected) on the first bad one.
 void validateMatcherConfig(const MatcherConfig& cfg);

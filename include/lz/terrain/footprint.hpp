@@ -3,9 +3,11 @@
 // (size_m square under the drone) decide. Any unsafe cell => Unsafe; otherwise any cell with too few
 // points, too low coverage or not seen up to its edges => Unknown; otherwise Safe.
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "lz/terrain/point_cloud.hpp"
 #include "lz/terrain/terrain_grid.hpp"
 
 namespace lz::terrain {
@@ -20,6 +22,10 @@ struct FootprintConfig {
   /// camera cannot see (occluded by a table top, say) may hide a drop. The limit grows to three
   /// sample spacings when the points are sparser (high altitude).
   double max_edge_gap_m = 0.03;
+  /// More of the footprint's points than this share at an end of the disparity range searched =>
+  /// unknown: the ground may lie beyond what the search can measure (a clamped disparity reads as a
+  /// step or a tilt, never as the truth).
+  double max_range_edge_share = 0.02;
 };
 
 enum class CellSafety { Safe, Unsafe, Unknown };
@@ -45,5 +51,28 @@ using InView = std::function<bool(double x_m, double y_m, double z_m)>;
 /// Every grid cell is classified (for the overlay); only footprint cells decide the verdict.
 /// in_view empty: every point counts as in view.
 StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg, const InView& in_view = {});
+
+/// What limitToSearchRange did.
+struct RangeLimit {
+  bool applied = false;  ///< the verdict was made Unknown: the ground is beyond the range searched
+  /// applied and the footprint's own points could not place the ground: the height the range's end
+  /// implies (f*B / end for ground nearer, f*B / min for farther), to stand for the next frames'
+  /// last height so that the range keeps being named while the search cannot see; NaN otherwise
+  /// (the measured height stands).
+  double implied_height_m = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The disparity range's say over a verdict. The ground is beyond the range searched when more than
+/// cfg.max_range_edge_share of the footprint's points sit at an end of it (PointCloud::footprint_
+/// near_edge / far_edge), or when prior_height_m (the camera height the frames before found, NaN =
+/// none) puts the ground's disparity f*B/h within two steps of the near end or one of the far one:
+/// the ground cannot leave the range and come back inside it between two frames unseen, so a frame
+/// after one at the range's end must show it inside again (points, none at an end) before it is
+/// believed. Then v becomes Unknown, whatever its cells said, with a reason naming the range
+/// ("ground nearer than the disparity range (needs d > 64; ...)"); its footprint cells too.
+/// fb_px_m: rectified focal length (px) times baseline (m). A cloud without a recorded range changes
+/// nothing.
+RangeLimit limitToSearchRange(StereoVerdict& v, const PointCloud& cloud, const FootprintConfig& cfg, double fb_px_m,
+                              double prior_height_m);
 
 }  // namespace lz::terrain

@@ -13,6 +13,17 @@ struct PointCloud {
   double expected_density_k = 0;
   /// Median height of the footprint's points below the camera (level frame, -z); NaN without points.
   double footprint_median_height_m = std::nan("");
+  /// The footprint's points, and of those the ones at an end of the disparity range searched there
+  /// (Disparity::search_*): within two search steps of its near end (d >= end - 2 steps: BM clamps
+  /// anything nearer to end - 1), or within one of its far end when that end is above 0 (a band).
+  /// Such a point may stand for ground the search cannot see; the verdict does not trust it.
+  size_t footprint_points = 0;
+  size_t footprint_near_edge = 0;
+  size_t footprint_far_edge = 0;
+  /// The range searched, full-resolution pixels: [search_min_px, search_end_px); end 0 = unknown.
+  double search_min_px = 0;
+  double search_end_px = 0;
+  double search_step_px = 1;
 };
 
 }  // namespace lz::terrain
