@@ -45,9 +45,10 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
         if (in.attitude_ok) {
           const Eigen::Matrix3d R_level_rect = levelFromRect(madgwick.q_world_body(), R_cam0_rect);
           const terrain::PointCloud pc = cloud.build(d, R_level_rect);
-          verdict = terrain::evaluateFootprint(grid.evaluate(pc), cfg.footprint,
+          const terrain::GridResult cells = grid.evaluate(pc);
+          verdict = terrain::evaluateFootprint(cells, cfg.footprint,
                                                stereo::measurableView(rectifier.geometry(), cfg.matcher.matcher, R_level_rect));
-          (void)terrain::limitToSearchRange(verdict, pc, cfg.footprint,
+          (void)terrain::limitToSearchRange(verdict, cells, pc, cfg.footprint,
                                       rectifier.geometry().K(0, 0) * rectifier.geometry().baseline_m, pc.footprint_median_height_m);
           in.stereo = &verdict;
         }

@@ -349,7 +349,7 @@ void StereoGraph::build() {
           // never a slope or a step read off clamped disparities.
           const auto& geom = rectifier_->geometry();
           const terrain::RangeLimit lim = terrain::limitToSearchRange(
-              v, *in.cloud, cfg_.footprint, geom.K(0, 0) * geom.baseline_m, in.hdr.footprint_height_m);
+              v, *grid, *in.cloud, cfg_.footprint, geom.K(0, 0) * geom.baseline_m, in.hdr.footprint_height_m);
           if (lim.applied) {
             mon_.range_unknown_frames.fetch_add(1, std::memory_order_relaxed);
             // The footprint's points could not place the ground: the range's end stands for the

@@ -60,8 +60,11 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
   // buffer every frame); the result is copied out at its exact size.
   thread_local std::vector<Eigen::Vector3f> pts_scratch;
   thread_local std::vector<float> depths;
+  thread_local std::vector<Eigen::Vector2f> edge_scratch;
   if (pts_scratch.size() < grid) pts_scratch.resize(grid);
   if (depths.size() < grid) depths.resize(grid);
+  if (edge_scratch.size() < grid) edge_scratch.resize(grid);
+  Eigen::Vector2f* edge_out = edge_scratch.data();
   Eigen::Vector3f* out = pts_scratch.data();
   float* zout = depths.data();
   size_t n = 0, m = 0;  // points kept; of those, points in the footprint (their heights go to zout)
@@ -90,14 +93,17 @@ terrain::PointCloud CloudBuilder::build(const Disparity& disp, const Eigen::Matr
       zout[m] = -p.z();
       n += keep ? 1 : 0;
       m += in_fp ? 1 : 0;
-      near_edge += (in_fp & (d >= near_thr)) ? 1 : 0;
-      far_edge += (in_fp & (d <= far_thr)) ? 1 : 0;
+      const bool at_near = in_fp & (d >= near_thr), at_far = in_fp & (d <= far_thr);
+      edge_out[near_edge + far_edge] = p.head<2>();
+      near_edge += at_near ? 1 : 0;
+      far_edge += at_far ? 1 : 0;
     }
   }
   cloud.points_level.assign(out, out + n);
   cloud.footprint_points = m;
   cloud.footprint_near_edge = near_edge;
   cloud.footprint_far_edge = far_edge;
+  cloud.footprint_edge_xy_m.assign(edge_out, edge_out + near_edge + far_edge);
   cloud.search_min_px = disp.search_min_px;
   cloud.search_end_px = disp.search_end_px;
   cloud.search_step_px = disp.search_step_px;

@@ -182,10 +182,24 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
   return v;
 }
 
-RangeLimit limitToSearchRange(StereoVerdict& v, const PointCloud& cloud, const FootprintConfig& cfg, double fb_px_m,
-                              double prior_height_m) {
+RangeLimit limitToSearchRange(StereoVerdict& v, const GridResult& grid, const PointCloud& cloud,
+                              const FootprintConfig& cfg, double fb_px_m, double prior_height_m) {
   RangeLimit out;
   if (!(cloud.search_end_px > 0)) return out;
+  if (v.safety == CellSafety::Unsafe) {
+    // A cell that is unsafe on its own points inside the range is a real slope or step.
+    const double side = grid.config.cell_size_m;
+    for (size_t i = 0; i < grid.cells.size() && i < v.cells.size() && i < v.in_footprint.size(); ++i) {
+      if (!v.in_footprint[i] || v.cells[i] != CellSafety::Unsafe) continue;
+      const Cell& c = grid.cells[i];
+      size_t at_end = 0;
+      for (const auto& p : cloud.footprint_edge_xy_m) {
+        at_end += (p.x() >= c.x0_m && p.x() < c.x0_m + side && p.y() >= c.y0_m && p.y() < c.y0_m + side) ? 1 : 0;
+      }
+      if (static_cast<double>(at_end) <= cfg.max_range_edge_share * static_cast<double>(c.fit.count)) return out;
+    }
+  }
+  const auto enough = [&](size_t k) { return k >= static_cast<size_t>(std::max(0, cfg.min_points_per_cell)); };
   const double lo = cloud.search_min_px, end = cloud.search_end_px, step = cloud.search_step_px;
   const double n = static_cast<double>(cloud.footprint_points);
   const double near_share = n > 0 ? static_cast<double>(cloud.footprint_near_edge) / n : 0.0;
@@ -198,9 +212,9 @@ RangeLimit limitToSearchRange(StereoVerdict& v, const PointCloud& cloud, const F
   };
   std::string reason;
   bool is_near = true;
-  if (near_share > cfg.max_range_edge_share && near_share >= far_share) {
+  if (near_share > cfg.max_range_edge_share && enough(cloud.footprint_near_edge) && near_share >= far_share) {
     reason = nearer(fmt::format("{:.0f}% of the footprint's points at its near end", 100 * near_share));
-  } else if (far_share > cfg.max_range_edge_share) {
+  } else if (far_share > cfg.max_range_edge_share && enough(cloud.footprint_far_edge)) {
     reason = farther(fmt::format("{:.0f}% of the footprint's points at its far end", 100 * far_share));
     is_near = false;
   } else if (std::isfinite(prior_height_m) && prior_height_m > 0 && fb_px_m > 0) {

@@ -75,8 +75,11 @@ TEST(SearchRangeDescent, RegionPassesBelowTheRangeAreUnknownNamingTheRange) {
                               "matcher.region_close_min_box_px=180"});
 }
 
-lz::terrain::PointCloud cloudWith(size_t points, size_t near_edge, size_t far_edge, double lo, double end) {
+// The edge points lie in cell 0 (x, y in [0, 0.5) m) unless `in_cell` says 1 ([0.5, 1.0)).
+lz::terrain::PointCloud cloudWith(size_t points, size_t near_edge, size_t far_edge, double lo, double end,
+                                  int in_cell = 0) {
   lz::terrain::PointCloud c;
+  c.footprint_edge_xy_m.assign(near_edge + far_edge, Eigen::Vector2f(0.1f + 0.5f * static_cast<float>(in_cell), 0.1f));
   c.footprint_points = points;
   c.footprint_near_edge = near_edge;
   c.footprint_far_edge = far_edge;
@@ -93,24 +96,40 @@ TEST(SearchRange, VerdictRules) {
   unsafe.safety = lz::terrain::CellSafety::Unsafe;
   unsafe.reason = "roughness 0.12 m > 0.05";
   unsafe.cells = {lz::terrain::CellSafety::Unsafe, lz::terrain::CellSafety::Safe};
-  unsafe.in_footprint = {true, false};
+  unsafe.in_footprint = {true, true};
+  lz::terrain::GridResult grid;  // two 0.5 m cells side by side, 1000 points each
+  grid.config.cell_size_m = 0.5;
+  grid.cells.resize(2);
+  grid.cells[1].x0_m = 0.5;
+  for (auto& c : grid.cells) c.fit.count = 1000;
 
   // 10% of the footprint at the near end: UNKNOWN naming the range, the footprint's cells too.
   auto v = unsafe;
-  EXPECT_TRUE(lz::terrain::limitToSearchRange(v, cloudWith(1000, 100, 0, 0, 64), cfg, fb, NAN).applied);
+  EXPECT_TRUE(lz::terrain::limitToSearchRange(v, grid, cloudWith(1000, 100, 0, 0, 64), cfg, fb, NAN).applied);
   EXPECT_EQ(v.safety, lz::terrain::CellSafety::Unknown);
   EXPECT_NE(v.reason.find("ground nearer than the disparity range (needs d > 64; 10%"), std::string::npos) << v.reason;
   EXPECT_EQ(v.cells[0], lz::terrain::CellSafety::Unknown);
-  EXPECT_EQ(v.cells[1], lz::terrain::CellSafety::Safe) << "outside the footprint: unchanged";
+  EXPECT_EQ(v.cells[1], lz::terrain::CellSafety::Unknown);
+
+  // The unsafe cell's own points are inside the range (the points at the end lie in the other
+  // cell): a real slope, the ABORT stands.
+  v = unsafe;
+  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, grid, cloudWith(1000, 100, 0, 0, 64, 1), cfg, fb, NAN).applied);
+  EXPECT_EQ(v.safety, lz::terrain::CellSafety::Unsafe);
+
+  // A few points at the end of a sparse footprint (textureless ground) are not the range.
+  lz::terrain::StereoVerdict sparse;
+  sparse.safety = lz::terrain::CellSafety::Unknown;
+  EXPECT_FALSE(lz::terrain::limitToSearchRange(sparse, grid, cloudWith(100, 20, 0, 0, 64), cfg, fb, NAN).applied);
 
   // 1% is noise: the verdict stands.
   v = unsafe;
-  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, cloudWith(1000, 10, 0, 0, 64), cfg, fb, NAN).applied);
+  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, grid, cloudWith(1000, 10, 0, 0, 64), cfg, fb, NAN).applied);
   EXPECT_EQ(v.safety, lz::terrain::CellSafety::Unsafe);
 
   // A band's far end: the ground farther than it.
   v = unsafe;
-  EXPECT_TRUE(lz::terrain::limitToSearchRange(v, cloudWith(1000, 0, 300, 32, 96), cfg, fb, NAN).applied);
+  EXPECT_TRUE(lz::terrain::limitToSearchRange(v, grid, cloudWith(1000, 0, 300, 32, 96), cfg, fb, NAN).applied);
   EXPECT_NE(v.reason.find("ground farther than the disparity range (needs d < 32"), std::string::npos) << v.reason;
 
   // No footprint points, and the last height (1.0 m: d = 84) beyond the end: the range is named.
@@ -118,30 +137,30 @@ TEST(SearchRange, VerdictRules) {
   none.safety = lz::terrain::CellSafety::Unknown;
   none.reason = "coverage 0.00 < 0.30";
   v = none;
-  EXPECT_TRUE(lz::terrain::limitToSearchRange(v, cloudWith(0, 0, 0, 0, 64), cfg, fb, 1.0).applied);
+  EXPECT_TRUE(lz::terrain::limitToSearchRange(v, grid, cloudWith(0, 0, 0, 0, 64), cfg, fb, 1.0).applied);
   EXPECT_NE(v.reason.find("needs d > 64; the last height 1.00 m is d = 84.0"), std::string::npos) << v.reason;
   // ... but a last height inside the range leaves the coverage reason.
   v = none;
-  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, cloudWith(0, 0, 0, 0, 64), cfg, fb, 2.0).applied);
+  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, grid, cloudWith(0, 0, 0, 0, 64), cfg, fb, 2.0).applied);
   EXPECT_EQ(v.reason, "coverage 0.00 < 0.30");
   // Unsafe from mismatches below the range: the range's end stands for the next frames' height.
   v = unsafe;
-  auto lim = lz::terrain::limitToSearchRange(v, cloudWith(1000, 100, 0, 0, 64), cfg, fb, NAN);
+  auto lim = lz::terrain::limitToSearchRange(v, grid, cloudWith(1000, 100, 0, 0, 64), cfg, fb, NAN);
   EXPECT_DOUBLE_EQ(lim.implied_height_m, fb / 64);
   // A Safe footprint after a frame at the range's end: not believed yet (UNKNOWN), but its own
   // measured height stands for the next frame (implied height NaN), which then decides as usual.
   lz::terrain::StereoVerdict safe;
   safe.safety = lz::terrain::CellSafety::Safe;
-  lim = lz::terrain::limitToSearchRange(safe, cloudWith(1000, 0, 0, 0, 64), cfg, fb, fb / 64);
+  lim = lz::terrain::limitToSearchRange(safe, grid, cloudWith(1000, 0, 0, 0, 64), cfg, fb, fb / 64);
   EXPECT_TRUE(lim.applied);
   EXPECT_EQ(safe.safety, lz::terrain::CellSafety::Unknown);
   EXPECT_TRUE(std::isnan(lim.implied_height_m));
   safe.safety = lz::terrain::CellSafety::Safe;
-  EXPECT_FALSE(lz::terrain::limitToSearchRange(safe, cloudWith(1000, 0, 0, 0, 64), cfg, fb, 1.5).applied);
+  EXPECT_FALSE(lz::terrain::limitToSearchRange(safe, grid, cloudWith(1000, 0, 0, 0, 64), cfg, fb, 1.5).applied);
   EXPECT_EQ(safe.safety, lz::terrain::CellSafety::Safe);
   // No recorded range: nothing to say.
   v = unsafe;
-  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, cloudWith(1000, 1000, 0, 0, 0), cfg, fb, 1.0).applied);
+  EXPECT_FALSE(lz::terrain::limitToSearchRange(v, grid, cloudWith(1000, 1000, 0, 0, 0), cfg, fb, 1.0).applied);
 }
 
 }  // namespace

@@ -63,16 +63,19 @@ struct RangeLimit {
 };
 
 /// The disparity range's say over a verdict. The ground is beyond the range searched when more than
-/// cfg.max_range_edge_share of the footprint's points sit at an end of it (PointCloud::footprint_
-/// near_edge / far_edge), or when prior_height_m (the camera height the frames before found, NaN =
+/// cfg.max_range_edge_share of the footprint's points, and at least cfg.min_points_per_cell of
+/// them, sit at an end of it (PointCloud::footprint_near_edge / far_edge), or when prior_height_m (the camera height the frames before found, NaN =
 /// none) puts the ground's disparity f*B/h within two steps of the near end or one of the far one:
 /// the ground cannot leave the range and come back inside it between two frames unseen, so a frame
 /// after one at the range's end must show it inside again (points, none at an end) before it is
 /// believed. Then v becomes Unknown, whatever its cells said, with a reason naming the range
 /// ("ground nearer than the disparity range (needs d > 64; ...)"); its footprint cells too.
+/// An Unsafe verdict stands when one of its unsafe footprint cells has at most that share of its own
+/// points at an end: that cell measured the slope or the step inside the range (a 20 deg slope
+/// whose near side has left the range is still a slope). grid: the cells v was made from.
 /// fb_px_m: rectified focal length (px) times baseline (m). A cloud without a recorded range changes
 /// nothing.
-RangeLimit limitToSearchRange(StereoVerdict& v, const PointCloud& cloud, const FootprintConfig& cfg, double fb_px_m,
-                              double prior_height_m);
+RangeLimit limitToSearchRange(StereoVerdict& v, const GridResult& grid, const PointCloud& cloud,
+                              const FootprintConfig& cfg, double fb_px_m, double prior_height_m);
 
 }  // namespace lz::terrain

@@ -20,6 +20,8 @@ struct PointCloud {
   size_t footprint_points = 0;
   size_t footprint_near_edge = 0;
   size_t footprint_far_edge = 0;
+  /// Where those points at an end lie (level frame x, y, metres): which cells they fall in.
+  std::vector<Eigen::Vector2f> footprint_edge_xy_m;
   /// The range searched, full-resolution pixels: [search_min_px, search_end_px); end 0 = unknown.
   double search_min_px = 0;
   double search_end_px = 0;
