@@ -344,7 +344,7 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
   md << "Command:\n\n```sh\n" << command_line << "\n```\n\n";
   md << "Per trial, from its seed: the scene's placement and texture, the IMU's noise and biases, the lighting gain "
         "(`sim.render.gain` 0.85..1.15) and the drone's sway (`sim.trajectory.sway_deg` 2..4).\n\n";
-  md << fmt::format("Graph: {}; settings: `{}`.\n\n", r.graph_file.empty() ? "built-in defaults" : r.graph_file,
+  md << fmt::format("Graph: {}; settings: `{}`.\n\n", r.graph_file.empty() ? "the built-in graph (graphs/sim-descent.yaml)" : r.graph_file,
                     fmt::join(r.effective_sets, " "));
   int false_lands[3] = {0, 0, 0}, succ[3] = {0, 0, 0};
   int total = 0;
