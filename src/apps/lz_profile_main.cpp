@@ -10,6 +10,10 @@
 //     Chrome trace (one track per node, the frame seq on each slice).
 //  3. the sequential baseline (lz/pipeline/sequential_baseline.hpp) on the same frames, as fast as
 //     a plain loop goes: the graph's throughput is reported against it.
+//  4. the comparison graph (--compare: the paper's configuration, graphs/paper.yaml, by default) on
+//     the same frames, one frame at a time as the alone pass: the speed-up of this graph over it,
+//     and how often the two decide the same on the same frame (and, where they differ, which one
+//     the simulator's truth says was right).
 // For each pass, the share of the machine's CPU time that other processes took
 // (lz/pipeline/machine_load.hpp), with a warning when it is over 10 %, and one when the two CPU
 // passes disagree by over 15 % (what /proc/stat does not show: a slower host, the CPU's clock).
@@ -85,8 +89,10 @@ struct HeapPrep {
   bool huge_pages = false;
 };
 
+/// records: when given, every frame's decision (not the heartbeats) is appended.
 Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner& runner, const HeapPrep& heap,
-             std::string& load_why, lz::pipeline::HugePageResult* huge = nullptr) {
+             std::string& load_why, lz::pipeline::HugePageResult* huge = nullptr,
+             std::vector<lz::pipeline::DecisionRecord>* records = nullptr) {
   auto source = lz::pipeline::makeSource(cfg);  // the simulator renders ahead here, outside the CPU count
   if (heap.prefault_bytes > 0 || heap.huge_pages) {
     const auto prep = lz::pipeline::prepareHeap(heap.prefault_bytes, heap.huge_pages);
@@ -94,13 +100,48 @@ Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner&
   }
   Pass p;
   measureAround(p, load_why, [&] {
-    const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) { p.decisions += d.seq >= 0; }, nullptr);
+    const auto r = runner.run(*source, [&](const lz::pipeline::DecisionRecord& d) {
+      p.decisions += d.seq >= 0;
+      if (records && d.seq >= 0) records->push_back(d);
+    }, nullptr);
     p.elapsed_s = r.elapsed_s;
   });
   return p;
 }
 
 double meanMs(const LatencyMonitor& m, Stage s) { return m.stage(s).count > 0 ? m.stage(s).mean_ms : 0.0; }
+
+/// Two graphs' decisions on the same frames (matched by seq): how many agree, and where they
+/// differ, which one the simulator's truth says was right (LAND is right on a safe, textured
+/// footprint; anything else is right elsewhere; frames without truth are not scored).
+struct Agreement {
+  size_t frames = 0, same = 0, differ = 0, a_right = 0, b_right = 0, unscored = 0;
+};
+
+Agreement compareDecisions(const std::vector<lz::pipeline::DecisionRecord>& a,
+                           const std::vector<lz::pipeline::DecisionRecord>& b) {
+  Agreement g;
+  size_t j = 0;
+  for (const auto& x : a) {
+    while (j < b.size() && b[j].seq < x.seq) ++j;
+    if (j >= b.size() || b[j].seq != x.seq) continue;
+    const auto& y = b[j];
+    ++g.frames;
+    if (x.decision == y.decision) {
+      ++g.same;
+      continue;
+    }
+    ++g.differ;
+    if (x.truth.footprint_safe < 0) {
+      ++g.unscored;
+      continue;
+    }
+    const bool land_right = x.truth.footprint_safe == 1 && x.truth.textured != 0;
+    g.a_right += (x.decision == lz::Decision::Land) == land_right;
+    g.b_right += (y.decision == lz::Decision::Land) == land_right;
+  }
+  return g;
+}
 
 }  // namespace
 
@@ -116,6 +157,7 @@ int main(int argc, char** argv) {
   int frames = 120;
   double rate_hz = 30.0;
   int threads = 0;
+  std::string compare = "paper";
   app.add_option("--graph,-g", graph_file, "graph file (default: built-in simulated descent)")->check(CLI::ExistingFile);
   app.add_option("--set", sets, "override a graph key (repeatable)");
   app.add_option("--frames,-n", frames, "frames per pass")->check(CLI::PositiveNumber);
@@ -123,6 +165,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.1, 1000.0));
   app.add_option("--threads,-j", threads, "arena size for the live pass (default: runtime.threads)")->check(CLI::PositiveNumber);
   app.add_option("--trace", trace_path, "write a Chrome trace-event JSON of the live pass (Perfetto, chrome://tracing)");
+  app.add_option("--compare", compare,
+                 "the graph to compare with on the same frames, one frame at a time: 'paper' (every key at its "
+                 "default: graphs/paper.yaml, the paper's configuration), a graph file, or 'none'");
   app.add_option("--alone-trace", alone_trace_path,
                  "write the alone pass's trace too (each stage's own latency, frame by frame: where the per-frame critical path comes from)");
   app.footer("Exit codes: 0 ok; 2 bad input or config; 1 internal error.");
@@ -157,7 +202,8 @@ int main(int argc, char** argv) {
     lz::pipeline::TraceRecorder alone_trace(LatencyMonitor::traceTracks());
     alone.monitor().setTrace(&alone_trace);
     std::cerr << "lz-profile: alone pass (" << frames << " frames, one node at a time)..." << std::endl;
-    const Pass alone_pass = runPass(alone_lat_cfg, alone, heap_prep, load_why);
+    std::vector<lz::pipeline::DecisionRecord> alone_records;
+    const Pass alone_pass = runPass(alone_lat_cfg, alone, heap_prep, load_why, nullptr, &alone_records);
     const LatencyMonitor& a = alone.monitor();
     lz::pipeline::StageMs mean_ms{};
     for (int i = 0; i < LatencyMonitor::kStages; ++i) mean_ms[static_cast<size_t>(i)] = meanMs(a, static_cast<Stage>(i));
@@ -220,6 +266,38 @@ int main(int argc, char** argv) {
     Pass base_pass;
     measureAround(base_pass, load_why, [&] { base = lz::pipeline::runSequentialBaseline(cfg, *baseline_source); });
 
+    // 4. The comparison graph on the same frames (its source is this graph's: the sim section and the
+    // source settings are copied), one frame at a time and warmed up as the alone pass.
+    std::optional<Pass> cmp_pass;
+    std::vector<lz::pipeline::DecisionRecord> cmp_records;
+    std::string cmp_name;
+    if (compare != "none") {
+      lz::pipeline::GraphConfig c = compare == "paper" ? lz::pipeline::parseGraphConfig("{}", "(paper: every key at its default)")
+                                                       : lz::pipeline::loadGraphConfig(compare);
+      cmp_name = compare == "paper" ? "the paper's configuration (every key at its default, graphs/paper.yaml)" : compare;
+      if (c.source.type != cfg.source.type) {
+        throw lz::InputError(compare == "paper" ? "--compare" : compare, "source.type",
+                             fmt::format("the profiled graph's source ({}) to compare on the same frames, got '{}'",
+                                         cfg.source.type, c.source.type));
+      }
+      c.source = alone_lat_cfg.source;
+      c.sim = alone_lat_cfg.sim;
+      c.calibration = alone_lat_cfg.calibration;
+      c.runtime.deterministic = true;
+      c.runtime.threads = alone_lat_cfg.runtime.threads;
+      c.runtime.warm_up = "always";
+      c.runtime.stats_period_ms = 0;
+      c.outputs = alone_lat_cfg.outputs;
+      c.fusion.cues = cfg.fusion.cues;
+      c.mavlink = alone_lat_cfg.mavlink;
+      c.faults = alone_lat_cfg.faults;
+      lz::pipeline::finalizeGraphConfig(c);
+      std::cerr << "lz-profile: comparison pass (" << frames << " frames, " << cmp_name << ", one frame at a time)..."
+                << std::endl;
+      lz::pipeline::PipelineRunner cmp(c);
+      cmp_pass = runPass(c, cmp, heap_prep, load_why, nullptr, &cmp_records);
+    }
+
     const std::string pinned = cfg.runtime.pin_threads
                                    ? " (pinned: " + lz::pipeline::pinPlan(cfg.runtime.threads, lz::pipeline::allowedCpus()) + ")"
                                    : std::string();
@@ -266,6 +344,19 @@ int main(int argc, char** argv) {
     const double alone_hz = alone_pass.elapsed_s > 0 ? static_cast<double>(alone_pass.decisions) / alone_pass.elapsed_s : 0.0;
     std::cout << fmt::format("alone pass: {:.2f} frames/s (this graph file's settings, one frame at a time); live / alone {:.2f}\n",
                              alone_hz, alone_hz > 0 ? throughput / alone_hz : 0.0);
+    if (cmp_pass) {
+      const double cmp_hz = cmp_pass->elapsed_s > 0 ? static_cast<double>(cmp_pass->decisions) / cmp_pass->elapsed_s : 0.0;
+      const double cmp_cpu_ms =
+          cmp_pass->decisions > 0 ? 1000.0 * cmp_pass->cpu_s / static_cast<double>(cmp_pass->decisions) : 0.0;
+      std::cout << fmt::format("compared with {}: {:.2f} frames/s one frame at a time ({:.2f} ms CPU per frame); this "
+                               "graph {:.2f} frames/s ({:.2f} ms): speed-up {:.2f}x\n",
+                               cmp_name, cmp_hz, cmp_cpu_ms, alone_hz, alone_cpu_ms, cmp_hz > 0 ? alone_hz / cmp_hz : 0.0);
+      const Agreement g = compareDecisions(alone_records, cmp_records);
+      std::cout << fmt::format("decisions on the same frames: {} of {} the same ({:.1f} %); of the {} that differ, "
+                               "the truth says this graph was right on {}, the compared one on {} ({} without truth)\n",
+                               g.same, g.frames, g.frames > 0 ? 100.0 * static_cast<double>(g.same) / g.frames : 0.0,
+                               g.differ, g.a_right, g.b_right, g.unscored);
+    }
     std::cout << fmt::format("reached: {:.2f} of the throughput bound; p99 latency {:.2f} x the critical path (p50 {:.2f} x); "
                              "per frame: p99 {:.2f} x the p99 critical path (p50 {:.2f} x the p50)\n",
                              bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0,
@@ -277,10 +368,12 @@ int main(int argc, char** argv) {
                                                           {"CPU before", &cpu_before},
                                                           {"live", &p},
                                                           {"CPU after", &cpu_after},
-                                                          {"baseline", &base_pass}};
+                                                          {"baseline", &base_pass},
+                                                          {"compared", cmp_pass ? &*cmp_pass : nullptr}};
     std::string shares;
     std::vector<std::string> disturbed;
     for (const auto& [name, pass] : passes) {
+      if (pass == nullptr) continue;  // --compare none
       // Whole percent, and the warning decided on that figure, so that the line and it agree.
       const int percent = static_cast<int>(std::lround(100.0 * pass->other_share));
       shares += fmt::format("{}{} {}", shares.empty() ? "" : ", ", name,

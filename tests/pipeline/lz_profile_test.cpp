@@ -44,14 +44,25 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
   std::smatch load;
   ASSERT_TRUE(std::regex_search(out, load,
                                 std::regex("other processes' share of the machine's CPU time: alone ([0-9]+) %, CPU before "
-                                           "([0-9]+) %, live ([0-9]+) %, CPU after ([0-9]+) %, baseline ([0-9]+) %\n")))
+                                           "([0-9]+) %, live ([0-9]+) %, CPU after ([0-9]+) %, baseline ([0-9]+) %, compared ([0-9]+) %\n")))
       << out;
   bool over = false;
-  for (size_t i = 1; i <= 5; ++i) {
+  for (size_t i = 1; i <= 6; ++i) {
     EXPECT_LE(std::stoi(load[i]), 100) << out;
     over = over || std::stoi(load[i]) > 100.0 * lz::pipeline::kDisturbedLoadShare;
   }
   EXPECT_EQ(out.find("warning: disturbed passes: ") != std::string::npos, over) << out;
+  // The paper's configuration on the same 16 frames: its speed, and the decisions frame by frame.
+  EXPECT_NE(out.find("lz-profile: comparison pass (16 frames, the paper's configuration"), std::string::npos) << out;
+  const double paper_hz = figure(out, "compared with the paper's configuration [^:]*: ([0-9.]+) frames/s");
+  const double this_hz = figure(out, "; this graph ([0-9.]+) frames/s");
+  const double speedup = figure(out, "speed-up ([0-9.]+)x");
+  EXPECT_GT(paper_hz, 0.0) << out;
+  EXPECT_NEAR(speedup, this_hz / paper_hz, 0.01 + 0.01 * speedup) << out;
+  std::smatch agree;
+  ASSERT_TRUE(std::regex_search(out, agree, std::regex("decisions on the same frames: ([0-9]+) of ([0-9]+) the same"))) << out;
+  EXPECT_EQ(std::stoi(agree[2]), 16) << "every frame compared\n" << out;
+  EXPECT_LE(std::stoi(agree[1]), 16) << out;
   const double critical = figure(out, "critical path \\(alone\\): ([0-9.]+) ms");
   const double bound = figure(out, "throughput bound: ([0-9.]+) decisions/s");
   const double reached = figure(out, "reached: ([0-9.]+) of the throughput bound");
