@@ -34,6 +34,7 @@ foreach(dir ${test_dirs})
         gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS camera RUN_SERIAL TRUE TIMEOUT 90)
       elseif(module STREQUAL "runtime")
         # Deadline, heartbeat and memory checks measure wall-clock behaviour: run them alone.
+        add_dependencies(${exe} lz-eval)  # the live campaign test runs the real binary
         gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module} RUN_SERIAL TRUE)
       else()
         gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${module})

@@ -1,6 +1,9 @@
-// lz-eval trials [--graph FILE] [--set k=v ...] [--trials N] [--rows a,b,...] [--out DIR] [--jobs N]
+// lz-eval trials [--graph FILE] [--set k=v ...] [--trials N] [--rows a,b,...] [--out DIR]
+//                [--deterministic [--jobs N]]
 // The paper's landing-trial campaign (Tables 1 and 3) in simulation: one closed-loop descent per row
 // and seed through the real graph, judged fused, stereo alone and mono alone (lz/pipeline/trial_campaign.hpp).
+// Live by default (real time at the graph's camera rate, deadlines on, its own descent, one at a
+// time); --deterministic runs the campaign's short bit-exact descents, several at once.
 // Writes DIR/report.md, DIR/trials.csv and per row DIR/<row>_overlay.png and DIR/<row>_plot.png; the
 // report's summary goes to stdout. Progress on stderr: a bar on a terminal, a line per trial otherwise.
 #include <fmt/format.h>
@@ -29,7 +32,8 @@ struct TrialsOptions {
   int trials = 10;
   std::vector<std::string> rows;
   std::string out_dir = "out/trials";
-  int jobs = 0;  // 0 = the available cores
+  int jobs = 0;  // 0 = the available cores (deterministic), 1 (live)
+  bool deterministic = false;
   int unknown_hold_frames = pipeline::TrialRules{}.unknown_hold_frames;
   std::string command_line;
 };
@@ -55,7 +59,8 @@ int runTrials(const TrialsOptions& o) {
   }
   if (o.out_dir.empty()) throw InputError("command line", "--out", "a folder");
   c.trials = o.trials;
-  c.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  c.deterministic = o.deterministic;
+  c.jobs = o.jobs > 0 ? o.jobs : o.deterministic ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
   c.rules.unknown_hold_frames = o.unknown_hold_frames;
   // The graph's runtime.opencv_parallel, as lz-pipeline and lz-profile: installed before any OpenCV
   // call and before the campaign's threads start (setParallelForBackend is not thread-safe).
@@ -102,8 +107,27 @@ int runTrials(const TrialsOptions& o) {
     for (size_t m = 0; m < modes.size(); ++m) std::cout << fmt::format(" {:>7.0f}%", n ? 100.0 * succ[m] / n : 0.0);
     std::cout << "\n";
   }
-  std::cout << fmt::format("false LANDs: fused {}, stereo {}, mono {}; {} descents in {:.1f} s; report: {}/report.md\n",
-                           false_lands[0], false_lands[1], false_lands[2], r.runs.size(), r.wall_s, o.out_dir);
+  uint64_t deadline = 0, dropped = 0;
+  for (const auto& run : r.runs) {
+    deadline += run.deadline_aborts;
+    dropped += run.dropped;
+  }
+  std::cout << fmt::format("false LANDs: fused {}, stereo {}, mono {}; {} descents in {:.1f} s ({}, {:.1f} -> {:.1f} m at "
+                           "{:.0f} Hz; deadline ABORTs {}, frames superseded {}); report: {}/report.md\n",
+                           false_lands[0], false_lands[1], false_lands[2], r.runs.size(), r.wall_s,
+                           r.deterministic ? "deterministic" : "live", r.start_alt_m, r.end_alt_m, r.fps, deadline, dropped,
+                           o.out_dir);
+  std::vector<std::string> failed;
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    int n = 0, ok = 0;
+    for (const auto& run : r.runs) {
+      if (run.row != i) continue;
+      ++n;
+      ok += run.success(0);
+    }
+    if (ok < n) failed.push_back(fmt::format("{} ({} of {})", r.rows[i].name, ok, n));
+  }
+  if (!failed.empty()) std::cout << fmt::format("fused: failed rows: {}\n", fmt::join(failed, ", "));
   return 0;
 }
 
@@ -117,13 +141,17 @@ EvalRun addTrialsCommand(CLI::App& app) {
       "row and seed, success rates fused / stereo alone / mono alone; report.md, trials.csv and PNGs in --out");
   std::vector<std::string> row_names;
   for (const auto& r : pipeline::campaignRows()) row_names.push_back(r.name);
-  cmd->add_option("--graph", o->graph, "graph file (default: built-in); the campaign sets a 2 m -> 1 m descent at 8 fps");
+  cmd->add_option("--graph", o->graph, "graph file (default: built-in, graphs/sim-descent.yaml); live, its own descent and camera rate");
   cmd->add_option("--set", o->sets, "override a graph key after the campaign's settings, e.g. --set sim.rig.width=640 (repeatable)");
   cmd->add_option("--trials", o->trials, "trials (seeds) per row")->capture_default_str();
   cmd->add_option("--rows", o->rows, fmt::format("rows, in order (default all): {}", fmt::join(row_names, ", ")))
       ->delimiter(',');
   cmd->add_option("--out", o->out_dir, "output folder")->capture_default_str();
-  cmd->add_option("--jobs,-j", o->jobs, "descents run in parallel (0 = the available cores)")->capture_default_str();
+  cmd->add_flag("--deterministic", o->deterministic,
+                "one frame at a time, no deadlines, the campaign's 2 m -> 1 m descent at 8 fps (bit-exact by seed); "
+                "default: live, real time at the graph's camera rate with its deadlines, over its own descent");
+  cmd->add_option("--jobs,-j", o->jobs, "descents run in parallel: --deterministic only (0 = the available cores); live runs one")
+      ->capture_default_str();
   cmd->add_option("--unknown-frames", o->unknown_hold_frames, "UNKNOWN decisions in a row that stop a descent")
       ->capture_default_str();
   return [o, cmd] {
@@ -131,6 +159,10 @@ EvalRun addTrialsCommand(CLI::App& app) {
     for (const auto* opt : cmd->get_options()) {
       if (opt->get_name() == "--help") continue;
       if (opt->count() == 0) continue;
+      if (opt->get_name() == "--deterministic") {
+        line += " --deterministic";
+        continue;
+      }
       if (opt->get_name() == "--rows") {
         line += " --rows " + fmt::format("{}", fmt::join(opt->results(), ","));
         continue;

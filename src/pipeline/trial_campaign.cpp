@@ -102,6 +102,13 @@ const std::vector<std::string>& campaignDescentSets() {
   return kSets;
 }
 
+const std::vector<std::string>& campaignLiveSets() {
+  static const std::vector<std::string> kSets = {"runtime.deterministic=false", "source.realtime=true",
+                                                 "source.render_ahead=true", "outputs.print_config=false",
+                                                 "runtime.stats_period_ms=0"};
+  return kSets;
+}
+
 namespace {
 
 /// A uniform number in [0, 1) from (seed, k), the same on every platform.
@@ -110,7 +117,7 @@ double seedUnit(uint64_t seed, uint64_t k) {
 }
 
 std::vector<std::string> trialSets(const CampaignOptions& o, const CampaignRow& row, uint64_t seed) {
-  std::vector<std::string> sets = campaignDescentSets();
+  std::vector<std::string> sets = o.deterministic ? campaignDescentSets() : campaignLiveSets();
   sets.push_back("sim.scene.type=" + row.scene);
   sets.push_back("sim.seed=" + std::to_string(seed));  // placement, texture, IMU noise and biases
   // Lighting gain and the drone's sway follow the seed too (a row's or the user's sets may fix them).
@@ -118,8 +125,8 @@ std::vector<std::string> trialSets(const CampaignOptions& o, const CampaignRow& 
   sets.push_back(fmt::format("sim.trajectory.sway_deg={:.3f}", 2.0 + 2.0 * seedUnit(seed, 2)));
   sets.insert(sets.end(), row.sets.begin(), row.sets.end());
   sets.insert(sets.end(), o.sets.begin(), o.sets.end());
-  // The campaign needs what each cue alone decides on the same frames, and one frame at a time.
-  sets.push_back("runtime.deterministic=true");
+  // The campaign needs what each cue alone decides on the same frames; its mode is not the user's.
+  sets.push_back(o.deterministic ? "runtime.deterministic=true" : "runtime.deterministic=false");
   sets.push_back("fusion.cues=both");
   return sets;
 }
@@ -164,7 +171,8 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
   }
   // Frames are rendered as they are due, so a descent that every mode has already stopped ends
   // there (the snapshot trial runs to the end: its plot shows the whole descent).
-  if (!snapshot) sets.push_back("source.render_ahead=false");
+  // Live, every frame is rendered ahead (campaignLiveSets): on time, whatever the scene costs.
+  if (!snapshot && o.deterministic) sets.push_back("source.render_ahead=false");
   const auto t0 = std::chrono::steady_clock::now();
   const GraphConfig cfg = loadGraphConfigOrBuiltIn(o.graph_file, sets);
   std::vector<DecisionRecord> decisions;
@@ -187,6 +195,8 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
       });
       if (all_stopped) src->requestStop();
     }, nullptr);
+    t.deadline_aborts = runner.monitor().deadline_aborts.load();
+    t.dropped = runner.monitor().frames_dropped.load();
     // Success is judged against the truth where the descent would have touched down.
     if (sim_src && sim_src->frameCount() > 0) {
       truth_last = sim_src->simulator().frameTruth(sim_src->frameCount() - 1);
@@ -227,6 +237,11 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
   if (o.trials < 1) throw InputError("command line", "--trials", fmt::format("at least 1 trial per row (got {})", o.trials));
   if (o.jobs < 1) throw InputError("command line", "--jobs", fmt::format("at least 1 (got {})", o.jobs));
   if (o.rows.empty()) throw InputError("command line", "--rows", "at least one row");
+  if (!o.deterministic && o.jobs != 1) {
+    throw InputError("command line", "--jobs",
+                     fmt::format("1 in live mode (each descent runs in real time on the machine's cores; "
+                                 "--deterministic runs several at once), got {}", o.jobs));
+  }
   // Validate the graph and the overrides once, up front (a bad key fails here, not in a worker).
   const GraphConfig base = loadGraphConfigOrBuiltIn(o.graph_file, trialSets(o, o.rows.front(), 1));
   if (base.source.type != "sim") {
@@ -238,8 +253,12 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
   r.rows = o.rows;
   r.trials = o.trials;
   r.graph_file = o.graph_file;
-  r.effective_sets = campaignDescentSets();
+  r.effective_sets = o.deterministic ? campaignDescentSets() : campaignLiveSets();
   r.effective_sets.insert(r.effective_sets.end(), o.sets.begin(), o.sets.end());
+  r.deterministic = o.deterministic;
+  r.fps = base.sim.fps;
+  r.start_alt_m = base.sim.trajectory.start_alt_m;
+  r.end_alt_m = base.sim.trajectory.end_alt_m;
   r.mono_max_error_px = base.fusion.mono_max_error_px;
   r.max_slope_deg = base.footprint.max_slope_deg;
   r.unknown_hold_frames = o.rules.unknown_hold_frames;
@@ -333,7 +352,10 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
   std::ostringstream md;
   const auto& modes = campaignModes();
   md << "# Landing trials in simulation (the paper's Tables 1 and 3)\n\n"
-     << "Each trial is one closed-loop descent through the real graph (deterministic mode) over a simulated "
+     << "Each trial is one closed-loop descent through the real graph ("
+     << (r.deterministic ? "deterministic mode: one frame at a time, no deadlines"
+                         : "live: real time at the camera rate, deadlines on, as it flies")
+     << ") over a simulated "
         "surface, seeded by `sim.seed`. The descent stops at the first ABORT, or at "
      << r.unknown_hold_frames
      << " UNKNOWN decisions in a row (a non-rigid hold does not stop it), and lands otherwise. "
@@ -346,6 +368,19 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
         "(`sim.render.gain` 0.85..1.15) and the drone's sway (`sim.trajectory.sway_deg` 2..4).\n\n";
   md << fmt::format("Graph: {}; settings: `{}`.\n\n", r.graph_file.empty() ? "the built-in graph (graphs/sim-descent.yaml)" : r.graph_file,
                     fmt::join(r.effective_sets, " "));
+  md << fmt::format("Mode: **{}**; the descents: {:.1f} m -> {:.1f} m at {:.0f} Hz.\n\n",
+                    r.deterministic ? "deterministic" : "live", r.start_alt_m, r.end_alt_m, r.fps);
+  // A row the graph could not pass is named here, never left to the tables.
+  std::vector<std::string> failed;
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    const Tally t = tally(r, i, 0);
+    if (t.success < t.trials) {
+      failed.push_back(fmt::format("{} ({} of {}{})", r.rows[i].name, t.success, t.trials,
+                                   t.expect_land > 0 && t.landed == 0 ? "; landed on none of its safe trials" : ""));
+    }
+  }
+  md << (failed.empty() ? std::string("Fused: every row passed.\n\n")
+                        : fmt::format("**Fused: failed rows: {}.**\n\n", fmt::join(failed, ", ")));
   int false_lands[3] = {0, 0, 0}, succ[3] = {0, 0, 0};
   int total = 0;
   for (size_t m = 0; m < modes.size(); ++m) {
@@ -370,6 +405,20 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
   }
   md << fmt::format("\n{} rows x {} trials = {} descents, wall time {:.1f} s.\n\n", r.rows.size(), r.trials, total,
                     r.wall_s);
+  md << "## Deadlines and drops per row\n\n"
+     << "| Surface | Trials | Decisions | Deadline ABORTs | Frames superseded |\n|---|---:|---:|---:|---:|\n";
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    uint64_t n = 0, decisions = 0, deadline = 0, dropped = 0;
+    for (const auto& run : r.runs) {
+      if (run.row != i) continue;
+      ++n;
+      decisions += run.frames_run;
+      deadline += run.deadline_aborts;
+      dropped += run.dropped;
+    }
+    md << fmt::format("| {} | {} | {} | {} | {} |\n", r.rows[i].surface, n, decisions, deadline, dropped);
+  }
+  md << "\n";
 
   md << "## Per row\n\n"
      << "Overlay (the paper's colours: footprint cells green safe / yellow unsafe, cells outside blue safe / red "

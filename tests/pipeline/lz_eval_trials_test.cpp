@@ -24,19 +24,8 @@ using lz::test::binary;
 using lz::test::runCommand;
 using lz::test::TempDir;
 
-std::string readFile(const std::filesystem::path& p) {
-  std::ifstream f(p);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string l; std::getline(in, l);) out.push_back(l);
-  return out;
-}
+using lz::test::lines;
+using lz::test::readFile;
 
 /// A decodable image with some variation (not one constant colour).
 void expectNonTrivialPng(const std::filesystem::path& p) {
@@ -56,8 +45,8 @@ const std::string kSmokeSets =
     " --set sim.trajectory.start_alt_m=1.6";
 
 std::string trialsCommand(const std::string& out, int jobs, const std::string& extra = "") {
-  return binary("lz-eval") + " trials --rows ground,box --trials 2 --jobs " + std::to_string(jobs) + " --out " + out +
-         kSmokeSets + extra;
+  return binary("lz-eval") + " trials --deterministic --rows ground,box --trials 2 --jobs " + std::to_string(jobs) +
+         " --out " + out + kSmokeSets + extra;
 }
 
 // The second campaign also runs OpenCV's loops in OpenCV's own arena (runtime.opencv_parallel, which
@@ -122,7 +111,9 @@ TEST(LzEvalTrials, SmokeAllRowsTwoTrialsNoFusedFalseLand) {
   TempDir tmp("lz_eval_trials_all");
   const auto dir = tmp.path / "all";
   std::string out;
-  ASSERT_EQ(runCommand(binary("lz-eval") + " trials --trials 2 --jobs 2 --out " + dir.string() + kSmokeSets, out), 0)
+  ASSERT_EQ(runCommand(binary("lz-eval") + " trials --deterministic --trials 2 --jobs 2 --out " + dir.string() + kSmokeSets,
+                       out),
+            0)
       << out;
   const size_t n_rows = lz::pipeline::campaignRows().size();
   EXPECT_NE(out.find("lz-eval trials: " + std::to_string(2 * n_rows) + "/" + std::to_string(2 * n_rows)),
@@ -156,6 +147,10 @@ TEST(LzEvalTrials, BadInputExitsTwoNamingTheOption) {
   EXPECT_NE(out.find("--trials"), std::string::npos) << out;
   EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground --jobs -1 --out /tmp/lz_never", out), 2) << out;
   EXPECT_NE(out.find("--jobs"), std::string::npos) << out;
+  // Live descents run one at a time: each needs the machine's cores in real time.
+  EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground --jobs 2 --out /tmp/lz_never", out), 2) << out;
+  EXPECT_NE(out.find("--jobs"), std::string::npos) << out;
+  EXPECT_NE(out.find("live mode"), std::string::npos) << out;
   EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground --set sim.nokey=1 --out /tmp/lz_never", out), 2) << out;
   EXPECT_NE(out.find("sim.nokey"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists("/tmp/lz_never"));

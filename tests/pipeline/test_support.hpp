@@ -2,6 +2,8 @@
 // Helpers for graph tests: run the real pipeline in-process and collect its decisions.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -101,5 +103,21 @@ inline int runCommand(const std::string& cmd, std::string& output) {
 }
 
 inline std::string binary(const std::string& name) { return std::string(LZ_BINARY_DIR) + "/src/apps/" + name; }
+
+/// A file's whole text ("" when it cannot be read).
+inline std::string readFile(const std::filesystem::path& p) {
+  std::ifstream f(p);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// The lines of a text, without their line ends.
+inline std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
 
 }  // namespace lz::test

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's landing-trial campaign (Tables 1 and 3) in simulation: one closed-loop descent per
-// (row, seed) through the real graph in deterministic mode, judged three ways from the same decisions
+// (row, seed) through the real graph, judged three ways from the same decisions
 // (fused, stereo alone, mono alone; see trial.hpp), aggregated per row and written as a Markdown
 // report, a CSV and per-row PNGs (overlay snapshot, homography error and worst slope against altitude).
 //
@@ -10,8 +10,12 @@
 // landed where LAND is expected, stopped where a stop is. A false LAND is a landing where a stop was
 // expected.
 //
-// Runs are independent and deterministic by seed; they run on a pool of `jobs` threads and the result
-// does not depend on it.
+// Two modes. Live (the default): the graph as it flies, real time at its own camera rate with its
+// deadlines, over its own descent (the built-in graph's: 6 m -> 1 m at 30 Hz); a deadline ABORT stops
+// a descent like any other, and each row counts them and the frames superseded. One descent at a
+// time (each needs the machine's cores). Deterministic (CampaignOptions::deterministic): one frame at
+// a time, no deadlines, the campaign's short descent (campaignDescentSets()): bit-exact by seed, on a
+// pool of `jobs` threads, the result independent of it.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -53,11 +57,18 @@ struct CampaignOptions {
   int jobs = 1;                        ///< parallel descents
   TrialRules rules;                    ///< mode is ignored (all three are evaluated)
   bool snapshots = true;               ///< overlay snapshot of each row's first trial (the graph's overlay output, in a temp folder)
+  /// false (live): real time at the graph's camera rate, deadlines on, its own descent, jobs must be
+  /// 1; true: one frame at a time, no deadlines, campaignDescentSets()' descent (bit-exact).
+  bool deterministic = false;
 };
 
-/// The descent settings the campaign applies before the user's --set (a 2 m -> 1 m descent at 10 fps
-/// in deterministic mode, as tests/pipeline/trials_test.cpp).
+/// The descent settings a deterministic campaign applies before the user's --set (a 2 m -> 1 m
+/// descent at 8 fps in deterministic mode, as tests/pipeline/trials_test.cpp).
 const std::vector<std::string>& campaignDescentSets();
+/// What a live campaign applies before the user's --set: nothing of the descent or the rate (the
+/// graph's own), only quiet outputs, real time and frames rendered ahead (rendering a 1280x720 pair
+/// takes longer than a frame period on 2 cores).
+const std::vector<std::string>& campaignLiveSets();
 
 /// One frame's numbers for the plots.
 struct TrialSample {
@@ -76,6 +87,8 @@ struct TrialRun {
   std::vector<TrialSample> samples;     ///< per frame decision, in order
   double wall_s = 0;                    ///< this descent's wall time (not deterministic)
   size_t frames_run = 0;                ///< decisions made (fewer than the descent's frames when every mode stopped early)
+  uint64_t deadline_aborts = 0;         ///< live: ABORT "deadline" decisions (a frame not decided in time)
+  uint64_t dropped = 0;                 ///< live: frames superseded before they entered the graph
   cv::Mat snapshot;                     ///< overlay at or just before the fused stop (first trial of a row; empty = none)
   int64_t snapshot_seq = -1;
   bool success(size_t mode) const { return outcomes.at(mode).landed == expect_land; }
@@ -89,6 +102,9 @@ struct CampaignResult {
   double wall_s = 0;
   std::vector<std::string> effective_sets;  ///< campaign descent sets + user sets (for the report)
   std::string graph_file;
+  bool deterministic = false;   ///< the mode it ran in (CampaignOptions::deterministic)
+  double fps = 0;               ///< the camera rate the descents ran at (sim.fps)
+  double start_alt_m = 0, end_alt_m = 0;  ///< the descent (sim.trajectory)
   double mono_max_error_px = 0, max_slope_deg = 0;  ///< the thresholds drawn on the plots
   int unknown_hold_frames = 0;
 };
