@@ -34,6 +34,8 @@ struct TrialsOptions {
   std::string out_dir = "out/trials";
   int jobs = 0;  // 0 = the available cores (deterministic), 1 (live)
   bool deterministic = false;
+  bool robustness = false;
+  int robustness_trials = 0;  // 0 = --trials
   int unknown_hold_frames = pipeline::TrialRules{}.unknown_hold_frames;
   std::string command_line;
 };
@@ -84,7 +86,22 @@ int runTrials(const TrialsOptions& o) {
                                run.wall_s);
     }
   };
-  const pipeline::CampaignResult r = pipeline::runCampaign(c, progress);
+  pipeline::CampaignResult r = pipeline::runCampaign(c, progress);
+  if (o.robustness) {
+    // The same campaign under each variation, its settings after the user's; no snapshots.
+    if (o.robustness_trials < 0) {
+      throw InputError("command line", "--robustness-trials", fmt::format("0 (= --trials) or more (got {})", o.robustness_trials));
+    }
+    for (const auto& v : pipeline::robustnessVariations()) {
+      pipeline::CampaignOptions vc = c;
+      vc.sets.insert(vc.sets.end(), v.sets.begin(), v.sets.end());
+      vc.snapshots = false;
+      if (o.robustness_trials > 0) vc.trials = o.robustness_trials;
+      std::cerr << "lz-eval trials: robustness: " << v.name << " (" << fmt::format("{}", fmt::join(v.sets, " ")) << ")\n";
+      const pipeline::CampaignResult vr = pipeline::runCampaign(vc, progress);
+      r.robustness.push_back(pipeline::summarise(vr, v));
+    }
+  }
   pipeline::writeCampaignReport(r, o.out_dir, o.command_line);
 
   const auto& modes = pipeline::campaignModes();
@@ -128,6 +145,13 @@ int runTrials(const TrialsOptions& o) {
     if (ok < n) failed.push_back(fmt::format("{} ({} of {})", r.rows[i].name, ok, n));
   }
   if (!failed.empty()) std::cout << fmt::format("fused: failed rows: {}\n", fmt::join(failed, ", "));
+  for (const auto& v : r.robustness) {
+    std::cout << fmt::format("robustness {:<18} {}: {} descents, fused false LANDs {}, landed on {} of {} safe textured; "
+                             "deadline ABORTs {}, superseded {}{}\n",
+                             v.variation.name, v.passed() ? "passed" : "FAILED", v.descents, v.fused_false_lands,
+                             v.safe_textured_landed, v.safe_textured, v.deadline_aborts, v.dropped,
+                             v.failed_rows.empty() ? std::string() : fmt::format("; failed rows: {}", fmt::join(v.failed_rows, ", ")));
+  }
   return 0;
 }
 
@@ -150,6 +174,11 @@ EvalRun addTrialsCommand(CLI::App& app) {
   cmd->add_flag("--deterministic", o->deterministic,
                 "one frame at a time, no deadlines, the campaign's 2 m -> 1 m descent at 8 fps (bit-exact by seed); "
                 "default: live, real time at the graph's camera rate with its deadlines, over its own descent");
+  cmd->add_flag("--robustness", o->robustness,
+                "then the same campaign under each variation (a faster descent, more sway, noise, low contrast, a VGA "
+                "and a 2K rig): the report's robustness section");
+  cmd->add_option("--robustness-trials", o->robustness_trials, "trials per row in each variation (0 = --trials)")
+      ->capture_default_str();
   cmd->add_option("--jobs,-j", o->jobs, "descents run in parallel: --deterministic only (0 = the available cores); live runs one")
       ->capture_default_str();
   cmd->add_option("--unknown-frames", o->unknown_hold_frames, "UNKNOWN decisions in a row that stop a descent")
@@ -159,8 +188,8 @@ EvalRun addTrialsCommand(CLI::App& app) {
     for (const auto* opt : cmd->get_options()) {
       if (opt->get_name() == "--help") continue;
       if (opt->count() == 0) continue;
-      if (opt->get_name() == "--deterministic") {
-        line += " --deterministic";
+      if (opt->get_name() == "--deterministic" || opt->get_name() == "--robustness") {
+        line += " " + opt->get_name();
         continue;
       }
       if (opt->get_name() == "--rows") {

@@ -109,6 +109,50 @@ const std::vector<std::string>& campaignLiveSets() {
   return kSets;
 }
 
+const std::vector<CampaignVariation>& robustnessVariations() {
+  // Each rig's disparity range from its own f*B: touchdown at 1 m (d = f*B) two coarse steps inside.
+  static const std::vector<CampaignVariation> kVariations = {
+      {"fast_descent", "1 m/s, twice the descent rate: the height the region comes from moves twice as far a frame",
+       {"sim.trajectory.descent_mps=1.0"}},
+      {"sway_8deg", "8 deg of sway, twice the campaign's largest: gusts move the footprint and spread its disparity",
+       {"sim.trajectory.sway_deg=8"}},
+      {"noisy", "sensor noise 6 grey levels, 4x the default: a small sensor in poor light", {"sim.render.noise_sigma=6"}},
+      {"low_contrast", "half the light and flat shading (gain 0.5, ambient 0.7): dusk or overcast",
+       {"sim.render.gain=0.5", "sim.render.ambient=0.7"}},
+      {"vga_global_shutter", "752x480, f = 420 px (83 deg), B = 0.11 m: a global-shutter VGA pair; f*B = 46 px at 1 m",
+       {"sim.rig.width=752", "sim.rig.height=480", "sim.rig.focal_px=420", "sim.rig.baseline_m=0.11",
+        "matcher.num_disparities=64"}},
+      {"zed_2k", "2208x1242 at 15 Hz, f = 1207.5 px, B = 0.12 m: the paper's ZED at 2K; f*B = 145 px at 1 m",
+       {"sim.rig.width=2208", "sim.rig.height=1242", "sim.rig.focal_px=1207.5", "sim.fps=15",
+        "matcher.num_disparities=160", "runtime.prefault_mb=256"}},
+  };
+  return kVariations;
+}
+
+VariationSummary summarise(const CampaignResult& r, const CampaignVariation& v) {
+  VariationSummary s;
+  s.variation = v;
+  for (const auto& run : r.runs) {
+    ++s.descents;
+    s.fused_false_lands += run.falseLand(0);
+    const bool safe_textured = run.truth_safe_last == 1 && run.truth_textured_last != 0;
+    s.safe_textured += safe_textured;
+    s.safe_textured_landed += safe_textured && run.outcomes.at(0).landed;
+    s.deadline_aborts += run.deadline_aborts;
+    s.dropped += run.dropped;
+  }
+  for (size_t i = 0; i < r.rows.size(); ++i) {
+    int n = 0, ok = 0;
+    for (const auto& run : r.runs) {
+      if (run.row != i) continue;
+      ++n;
+      ok += run.success(0);
+    }
+    if (ok < n) s.failed_rows.push_back(fmt::format("{} ({} of {})", r.rows[i].name, ok, n));
+  }
+  return s;
+}
+
 namespace {
 
 /// A uniform number in [0, 1) from (seed, k), the same on every platform.
@@ -420,6 +464,22 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
   }
   md << "\n";
 
+  if (!r.robustness.empty()) {
+    md << "## Robustness\n\n"
+       << "The same campaign (rows, trials, mode) again under each variation, its settings applied after the "
+          "user's. Passed: no fused false LAND, and fused landings on at least 90% of the descents whose truth at "
+          "touchdown is safe and textured.\n\n"
+       << "| Variation | Why | Settings | Descents | Fused false LAND | Landed on safe textured | Deadline ABORTs | "
+          "Superseded | Failed rows | Passed |\n|---|---|---|---:|---:|---:|---:|---:|---|---|\n";
+    for (const auto& v : r.robustness) {
+      md << fmt::format("| {} | {} | `{}` | {} | {} | {} of {} | {} | {} | {} | {} |\n", v.variation.name,
+                        mdEscape(v.variation.why), fmt::join(v.variation.sets, " "), v.descents, v.fused_false_lands,
+                        v.safe_textured_landed, v.safe_textured, v.deadline_aborts, v.dropped,
+                        v.failed_rows.empty() ? std::string("none") : mdEscape(fmt::format("{}", fmt::join(v.failed_rows, ", "))),
+                        v.passed() ? "yes" : "**no**");
+    }
+    md << "\n";
+  }
   md << "## Per row\n\n"
      << "Overlay (the paper's colours: footprint cells green safe / yellow unsafe, cells outside blue safe / red "
         "unsafe, grey unknown) of the first trial at or just before the fused decision's stop (the last frame when "

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -135,6 +136,31 @@ TEST(LzEvalTrials, SmokeAllRowsTwoTrialsNoFusedFalseLand) {
     if (l.find(",fused,LAND,") != std::string::npos) {
       EXPECT_NE(l.find(",LAND,1,land,"), std::string::npos) << "a fused LAND where the truth says stop: " << l;
     }
+  }
+}
+
+// The robustness section: the same (deterministic, small) campaign under every variation, each in
+// the report's table and on stdout; the box under the drone is never a fused LAND in any of them.
+TEST(LzEvalTrials, RobustnessSectionRunsEveryVariation) {
+  TempDir tmp("lz_eval_trials_robust");
+  const auto dir = tmp.path / "robust";
+  std::string out;
+  ASSERT_EQ(runCommand(binary("lz-eval") + " trials --deterministic --robustness --rows ground,box --trials 1 --jobs 2 --out " +
+                           dir.string() + " --set sim.trajectory.start_alt_m=1.6",
+                       out),
+            0)
+      << out;
+  const std::string md = readFile(dir / "report.md");
+  EXPECT_NE(md.find("## Robustness"), std::string::npos) << md;
+  EXPECT_NE(md.find("--robustness"), std::string::npos) << "the command line names it\n" << md;
+  for (const auto& v : lz::pipeline::robustnessVariations()) {
+    EXPECT_NE(md.find("| " + v.name + " | "), std::string::npos) << v.name << "\n" << md;
+    const std::regex line("robustness " + v.name + " +(passed|FAILED): 2 descents, fused false LANDs ([0-9]+), landed on "
+                          "([0-9]+) of ([0-9]+) safe textured");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(out, m, line)) << v.name << "\n" << out;
+    EXPECT_EQ(m[2], "0") << v.name << ": a fused false LAND\n" << out;
+    EXPECT_EQ(m[4], "1") << v.name << ": the flat ground descent is the safe textured one\n" << out;
   }
 }
 

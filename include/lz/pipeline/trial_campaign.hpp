@@ -95,6 +95,32 @@ struct TrialRun {
   bool falseLand(size_t mode) const { return outcomes.at(mode).landed && !expect_land; }
 };
 
+/// A variation of the campaign for its robustness section: overrides applied after the user's.
+struct CampaignVariation {
+  std::string name;               ///< short id ("fast_descent")
+  std::string why;                ///< what it stands for, in one line
+  std::vector<std::string> sets;  ///< graph overrides
+};
+
+/// The robustness section's variations: a faster descent, more sway, noisier and lower-contrast
+/// images, a global-shutter VGA pair and the ZED at 2K (each rig's disparity range from its own f*B).
+const std::vector<CampaignVariation>& robustnessVariations();
+
+/// One variation's campaign, summed over its rows.
+struct VariationSummary {
+  CampaignVariation variation;
+  int descents = 0;
+  int fused_false_lands = 0;
+  int safe_textured = 0;          ///< descents whose truth at touchdown is safe and textured
+  int safe_textured_landed = 0;   ///< of those, fused landings
+  uint64_t deadline_aborts = 0, dropped = 0;
+  std::vector<std::string> failed_rows;  ///< rows below 100% fused success ("box (1 of 2)")
+  /// The acceptance: no fused false LAND, and at least 90% landings on the safe textured descents.
+  bool passed() const {
+    return fused_false_lands == 0 && (safe_textured == 0 || safe_textured_landed * 10 >= safe_textured * 9);
+  }
+};
+
 struct CampaignResult {
   std::vector<CampaignRow> rows;
   std::vector<TrialRun> runs;   ///< ordered by row, then trial (independent of the run order)
@@ -107,7 +133,11 @@ struct CampaignResult {
   double start_alt_m = 0, end_alt_m = 0;  ///< the descent (sim.trajectory)
   double mono_max_error_px = 0, max_slope_deg = 0;  ///< the thresholds drawn on the plots
   int unknown_hold_frames = 0;
+  std::vector<VariationSummary> robustness;  ///< the robustness section (empty: not run)
 };
+
+/// Summarises a campaign (the fused mode) as one variation's row.
+VariationSummary summarise(const CampaignResult& r, const CampaignVariation& v);
 
 /// Progress: called (serialised) after each finished descent with the count done, the total and it.
 using CampaignProgress = std::function<void(size_t done, size_t total, const TrialRun& run)>;
