@@ -134,16 +134,7 @@ int runTrials(const TrialsOptions& o) {
                            false_lands[0], false_lands[1], false_lands[2], r.runs.size(), r.wall_s,
                            r.deterministic ? "deterministic" : "live", r.start_alt_m, r.end_alt_m, r.fps, deadline, dropped,
                            o.out_dir);
-  std::vector<std::string> failed;
-  for (size_t i = 0; i < r.rows.size(); ++i) {
-    int n = 0, ok = 0;
-    for (const auto& run : r.runs) {
-      if (run.row != i) continue;
-      ++n;
-      ok += run.success(0);
-    }
-    if (ok < n) failed.push_back(fmt::format("{} ({} of {})", r.rows[i].name, ok, n));
-  }
+  const std::vector<std::string> failed = pipeline::summarise(r, {}).failed_rows;
   if (!failed.empty()) std::cout << fmt::format("fused: failed rows: {}\n", fmt::join(failed, ", "));
   for (const auto& v : r.robustness) {
     std::cout << fmt::format("robustness {:<18} {}: {} descents, fused false LANDs {}, landed on {} of {} safe textured; "
