@@ -27,10 +27,15 @@ calibration:
   path: calib/gige-stereo-mono8.yaml   # TEMPLATE values: replace with your rig's calibration
 rectify:
   alpha: 0
+  parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm
-  num_disparities: 128
+  num_disparities: 304    # reaches f*B/304 = 0.92 m (f = 1400 px, B = 0.2 m): touchdown at 1 m is 280 px
   block_size: 15
+  region: true            # the footprint region fine, the rest of the image coarse (cells around it)
+  region_coarse_scale: 4  # 1400 px / 4: the coarse pass samples the ground as the 720p rig's does at 1/2
+  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_close_min_box_px: 180  # once the coarse pass alone spans that box, it decides alone
 grid:
   cell_size_m: 0.5
   cells_per_side: 6
@@ -39,7 +44,10 @@ footprint:
   size_m: 1.0
   max_slope_deg: 10
   max_roughness_m: 0.05
+mono:
+  outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
+  region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing
 runtime:
   threads: 2
-  max_in_flight: 1
+  max_in_flight: 2        # the next frame's rectify and homography fill the cores while this one's match ends
   decision_deadline_ms: 150

@@ -22,10 +22,14 @@ calibration:
   path: calib/usb3-stereo.yaml     # TEMPLATE values: replace with your rig's calibration
 rectify:
   alpha: 0
+  parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm
-  num_disparities: 96
+  num_disparities: 128    # reaches f*B/128 = 0.94 m (f = 800 px, B = 0.15 m): touchdown at 1 m is 120 px
   block_size: 15
+  region: true            # the footprint region fine, the rest of the image coarse (cells around it)
+  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_close_min_box_px: 180  # once the coarse pass alone spans that box, it decides alone
 grid:
   cell_size_m: 0.5
   cells_per_side: 6
@@ -34,7 +38,10 @@ footprint:
   size_m: 1.0
   max_slope_deg: 10
   max_roughness_m: 0.05
+mono:
+  outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
+  region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing
 runtime:
   threads: 2
-  max_in_flight: 1
+  max_in_flight: 2        # the next frame's rectify and homography fill the cores while this one's match ends
   decision_deadline_ms: 150

@@ -15,10 +15,14 @@ calibration:
   path: calib/zed-720p.yaml   # the factory SN<serial>.conf [LEFT_CAM_HD]/[RIGHT_CAM_HD], or lz-calibrate
 rectify:
   alpha: 0
+  parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm
-  num_disparities: 96    # 1 m altitude is 84 px of disparity at f = 700 px, B = 0.12 m
+  num_disparities: 96     # reaches f*B/96 = 0.88 m (f = 700 px, B = 0.12 m): touchdown at 1 m is 84 px
   block_size: 15
+  region: true            # the footprint region fine, the rest of the image coarse (cells around it)
+  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_close_min_box_px: 180  # once the coarse pass alone spans that box, it decides alone
 grid:
   cell_size_m: 0.5
   cells_per_side: 6
@@ -27,7 +31,10 @@ footprint:
   size_m: 1.0
   max_slope_deg: 10
   max_roughness_m: 0.05
+mono:
+  outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
+  region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing
 runtime:
   threads: 2
-  max_in_flight: 1
+  max_in_flight: 2        # the next frame's rectify and homography fill the cores while this one's match ends
   decision_deadline_ms: 150

@@ -75,7 +75,7 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
   b.section("matcher", [&](ConfigBinder& c) {
     auto& m = g.matcher.matcher;
     c.choice("type", m.type, {"bm", "bm_wls_lrc", "sgbm", "sgbm_wls_lrc", "elas"}, "stereo matcher");
-    c.field("num_disparities", m.num_disparities, 16, 256, "search range (multiple of 16)");
+    c.field("num_disparities", m.num_disparities, 16, 512, "search range (multiple of 16; f*B / the nearest height it must see)");
     c.field("min_disparity", m.min_disparity, 0, 256, "smallest disparity searched");
     c.field("block_size", m.block_size, 5, 51, "matching window (odd)");
     c.field("texture_threshold", m.texture_threshold, 0, 10000, "reject windows with less texture");

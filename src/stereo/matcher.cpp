@@ -22,8 +22,8 @@ void require(bool ok, const char* key, const std::string& expected) {
 void validateMatcherConfig(const MatcherConfig& c) {
   require(c.type == "bm" || c.type == "bm_wls_lrc" || c.type == "sgbm" || c.type == "sgbm_wls_lrc" || c.type == "elas",
           "type", "one of: bm, bm_wls_lrc, sgbm, sgbm_wls_lrc, elas");
-  require(c.num_disparities >= 16 && c.num_disparities <= 256 && c.num_disparities % 16 == 0, "num_disparities",
-          "a multiple of 16 in [16, 256]");
+  require(c.num_disparities >= 16 && c.num_disparities <= 512 && c.num_disparities % 16 == 0, "num_disparities",
+          "a multiple of 16 in [16, 512]");
   require(c.min_disparity >= 0 && c.min_disparity <= 256, "min_disparity", "an integer in [0, 256]");
   require(c.block_size >= 5 && c.block_size <= 51 && c.block_size % 2 == 1, "block_size", "an odd integer in [5, 51]");
   require(c.texture_threshold >= 0, "texture_threshold", "an integer >= 0");

@@ -155,7 +155,7 @@ TEST(GraphConfig, WrongTypeNamesKeyAndExpectation) {
 TEST(GraphConfig, OutOfRangeNamesKeyAndRange) {
   const std::string e = errorOf("matcher: {num_disparities: 1000}");
   EXPECT_NE(e.find("matcher.num_disparities"), std::string::npos) << e;
-  EXPECT_NE(e.find("[16, 256]"), std::string::npos) << e;
+  EXPECT_NE(e.find("[16, 512]"), std::string::npos) << e;
   EXPECT_NE(errorOf("matcher: {num_disparities: 70}").find("multiple of 16"), std::string::npos);
   EXPECT_NE(errorOf("matcher: {block_size: 16}").find("odd"), std::string::npos);
   EXPECT_NE(errorOf("footprint: {max_slope_deg: -3}").find("footprint.max_slope_deg"), std::string::npos);
