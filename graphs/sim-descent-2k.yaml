@@ -1,6 +1,6 @@
-# Benchmark graph at the ZED's 2K resolution, 2208x1242 (the paper's camera), simulated. The focal
-# length is scaled from the 1280x720 rig (700 px) so both see the same field of view; with the 0.12 m
-# baseline, 96 disparities reach down to f*B/96 = 1.51 m, so this descent ends at 1.7 m.
+# Benchmark graph at the ZED's 2K resolution, 2208x1242 (the paper's camera), simulated, with the
+# built-in graph's choices scaled by this rig's f and B. The focal length is scaled from the
+# 1280x720 rig (700 px) so both see the same field of view.
 source:
   type: sim
 sim:
@@ -11,15 +11,21 @@ sim:
     focal_px: 1207.5      # 700 px * 2208 / 1280: the 1280x720 rig's field of view
   trajectory:
     start_alt_m: 6.0
-    end_alt_m: 1.7        # the last height the 96-disparity range sees with margin at this focal length
+    end_alt_m: 1.0        # touchdown: f*B/1.0 = 145 px, inside the 160 searched
+rectify:
+  parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
-  num_disparities: 96
-  region: true            # the footprint region at full resolution, the rest of the image at 1/2
+  num_disparities: 160    # reaches f*B/160 = 0.91 m (f = 1207.5 px, B = 0.12 m)
+  region: true            # the footprint region fine, the rest of the image coarse (cells around it)
+  region_coarse_scale: 4  # 1207.5 px / 4 samples the ground about as the 720p rig's 1/2 pass does
+  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_close_min_box_px: 180  # once the 1/4 pass alone spans that box (below 2.5 m here), it decides alone
 mono:
-  outside_step_px: 80     # the footprint region's grid every 20 px, the rest of the image every 80 px
-  region_max_points: 160  # ... and at most 160 points in the region (every k-th row and column of its grid)
+  outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
+  region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing
 runtime:
   threads: 2
-  max_in_flight: 2        # one frame's stereo chain is longer than the frame period: overlap two
+  max_in_flight: 2        # the next frame's rectify and homography fill the cores while this one's match ends
+  pin_threads: true       # worker slot i on CPU i: the scheduler cannot queue both workers on one core
   decision_deadline_ms: 150
   prefault_mb: 256        # the 2K frames' buffers are 3x the 720p ones: grow the heap by that much before the run

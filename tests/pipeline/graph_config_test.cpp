@@ -56,8 +56,12 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   const auto k2 = lz::pipeline::loadGraphConfig(std::string(LZ_SOURCE_DIR) + "/graphs/sim-descent-2k.yaml");
   EXPECT_EQ(k2.sim.rig.width, 2208);
   EXPECT_EQ(k2.sim.rig.height, 1242);
-  EXPECT_TRUE(k2.matcher.region.enabled) << "the issue's 2K figure is with the footprint region at full resolution";
-  EXPECT_EQ(k2.matcher.region.max_box_px, 0) << "... at full resolution on every frame";
+  EXPECT_TRUE(k2.matcher.region.enabled) << "the built-in graph's choices";
+  EXPECT_EQ(k2.matcher.region.max_box_px, 180);
+  EXPECT_EQ(k2.matcher.region.coarse_scale, 4) << "f / 4 samples the ground as the 720p rig's f / 2";
+  EXPECT_LT(k2.sim.rig.focal_px * k2.sim.rig.baseline_m / k2.sim.trajectory.end_alt_m,
+            k2.matcher.matcher.num_disparities - 2 * k2.matcher.region.coarse_scale)
+      << "touchdown two coarse steps inside the range";
   EXPECT_EQ(k2.mono.outside_step_px, 80);
   EXPECT_EQ(k2.mono.region_max_points, 160);
 }
