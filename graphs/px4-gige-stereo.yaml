@@ -38,7 +38,6 @@ matcher:
   num_disparities: 304    # reaches f*B/304 = 0.92 m (f = 1400 px, B = 0.2 m): touchdown at 1 m is 280 px
   block_size: 15
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)
-  region_coarse_scale: 4  # 1400 px / 4: the coarse pass samples the ground as the 720p rig's does at 1/2
   region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
   region_close_min_box_px: 180  # once the coarse pass alone spans that box, it decides alone
 grid:

@@ -17,9 +17,8 @@ rectify:
 matcher:
   num_disparities: 160    # reaches f*B/160 = 0.91 m (f = 1207.5 px, B = 0.12 m)
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)
-  region_coarse_scale: 4  # 1207.5 px / 4 samples the ground about as the 720p rig's 1/2 pass does
   region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
-  region_close_min_box_px: 180  # once the 1/4 pass alone spans that box (below 2.5 m here), it decides alone
+  region_close_min_box_px: 180  # once the 1/2 pass alone spans that box (below 5.0 m here), it decides alone
 mono:
   outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
   region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing

@@ -58,7 +58,7 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   EXPECT_EQ(k2.sim.rig.height, 1242);
   EXPECT_TRUE(k2.matcher.region.enabled) << "the built-in graph's choices";
   EXPECT_EQ(k2.matcher.region.max_box_px, 180);
-  EXPECT_EQ(k2.matcher.region.coarse_scale, 4) << "f / 4 samples the ground as the 720p rig's f / 2";
+  EXPECT_EQ(k2.matcher.region.coarse_scale, 2) << "at 1/4 the 15 px block is 5 px: up to 1 m of roughness on flat ground";
   EXPECT_LT(k2.sim.rig.focal_px * k2.sim.rig.baseline_m / k2.sim.trajectory.end_alt_m,
             k2.matcher.matcher.num_disparities - 2 * k2.matcher.region.coarse_scale)
       << "touchdown two coarse steps inside the range";
