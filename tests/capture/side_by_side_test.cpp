@@ -103,13 +103,14 @@ TEST(SideBySide, SimulatorVideoGivesTheSimulatorsDecisions) {
   writeVideo(f);
   if (HasFatalFailure()) return;
 
-  capture::SimSource direct(f.sim_cfg.sim, kFrames);
-  const lz::test::Run ref = runPipeline(f.sim_cfg, direct);
-  ASSERT_EQ(ref.decisions.size(), kFrames);
-
   auto cfg = pipeline::loadGraphConfig(kZed, {"source.uvc.device=\"\"", "source.path=" + f.video, "calibration.path=" + f.calib,
                                               "runtime.deterministic=true", "runtime.stats_period_ms=0",
                                               "outputs.print_config=false"});
+  // The reference: the simulator's own images through the same graph (zed-720p.yaml's processing).
+  capture::SimSource direct(f.sim_cfg.sim, kFrames);
+  const lz::test::Run ref = runPipeline(cfg, direct);
+  ASSERT_EQ(ref.decisions.size(), kFrames);
+
   auto video = pipeline::makeSource(cfg);
   ASSERT_NE(dynamic_cast<capture::SideBySideSource*>(video.get()), nullptr);
   EXPECT_FALSE(video->live());

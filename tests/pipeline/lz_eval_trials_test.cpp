@@ -146,7 +146,7 @@ TEST(LzEvalTrials, RobustnessSectionRunsEveryVariation) {
   const auto dir = tmp.path / "robust";
   std::string out;
   ASSERT_EQ(runCommand(binary("lz-eval") + " trials --deterministic --robustness --rows ground,box --trials 1 --jobs 2 --out " +
-                           dir.string() + " --set sim.trajectory.start_alt_m=1.6",
+                           dir.string() + " --set sim.trajectory.start_alt_m=1.3",
                        out),
             0)
       << out;

@@ -122,8 +122,8 @@ TEST(BlockMatcher, ConfigValidationNamesTheKey) {
   EXPECT_EQ(with([](MatcherConfig& c) { c.type = "sgbm_magic"; }), "matcher.type");
   EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 100; }), "matcher.num_disparities");
   EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 0; }), "matcher.num_disparities");
-  EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 272; }), "matcher.num_disparities");
-  EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 256; }), "no error");
+  EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 528; }), "matcher.num_disparities");
+  EXPECT_EQ(with([](MatcherConfig& c) { c.num_disparities = 512; }), "no error");
   EXPECT_EQ(with([](MatcherConfig& c) { c.min_disparity = -1; }), "matcher.min_disparity");
   EXPECT_EQ(with([](MatcherConfig& c) { c.block_size = 14; }), "matcher.block_size");
   EXPECT_EQ(with([](MatcherConfig& c) { c.block_size = 3; }), "matcher.block_size");
