@@ -60,6 +60,9 @@ int runTrials(const TrialsOptions& o) {
     throw InputError("command line", "--unknown-frames", fmt::format("at least 1 (got {})", o.unknown_hold_frames));
   }
   if (o.out_dir.empty()) throw InputError("command line", "--out", "a folder");
+  if (o.robustness_trials < 0) {
+    throw InputError("command line", "--robustness-trials", fmt::format("0 (= --trials) or more (got {})", o.robustness_trials));
+  }
   c.trials = o.trials;
   c.deterministic = o.deterministic;
   c.jobs = o.jobs > 0 ? o.jobs : o.deterministic ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
@@ -89,9 +92,6 @@ int runTrials(const TrialsOptions& o) {
   pipeline::CampaignResult r = pipeline::runCampaign(c, progress);
   if (o.robustness) {
     // The same campaign under each variation, its settings after the user's; no snapshots.
-    if (o.robustness_trials < 0) {
-      throw InputError("command line", "--robustness-trials", fmt::format("0 (= --trials) or more (got {})", o.robustness_trials));
-    }
     for (const auto& v : pipeline::robustnessVariations()) {
       pipeline::CampaignOptions vc = c;
       vc.sets.insert(vc.sets.end(), v.sets.begin(), v.sets.end());

@@ -1,5 +1,8 @@
 #include "lz/pipeline/sequential_baseline.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include <optional>
 
 #include "lz/core/geometry.hpp"
@@ -28,6 +31,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
 
   BaselineResult out;
   int mono_valid = 0;
+  double last_height_m = std::numeric_limits<double>::quiet_NaN();  // the previous frame's, as the graph's
   capture::SourceEvent ev;
   cv::Mat l, r;
   while (source.next(ev)) {
@@ -48,8 +52,10 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
           const terrain::GridResult cells = grid.evaluate(pc);
           verdict = terrain::evaluateFootprint(cells, cfg.footprint,
                                                stereo::measurableView(rectifier.geometry(), cfg.matcher.matcher, R_level_rect));
-          (void)terrain::limitToSearchRange(verdict, cells, pc, cfg.footprint,
-                                      rectifier.geometry().K(0, 0) * rectifier.geometry().baseline_m, pc.footprint_median_height_m);
+          const terrain::RangeLimit lim = terrain::limitToSearchRange(
+              verdict, cells, pc, cfg.footprint, rectifier.geometry().K(0, 0) * rectifier.geometry().baseline_m,
+              last_height_m);
+          last_height_m = std::isfinite(lim.implied_height_m) ? lim.implied_height_m : pc.footprint_median_height_m;
           in.stereo = &verdict;
         }
       }

@@ -335,10 +335,13 @@ void StereoGraph::build() {
         m.attitude_why = in.attitude_why;
         // The height for the next frames' band and regions: this frame's, NaN if it had no attitude
         // or no footprint points; a frame skipped upstream (expired, failed) leaves the last one.
-        if (in.hdr.error.empty() && in.hdr.t_sensor_ns >= height_t_ns_.load(std::memory_order_relaxed)) {
-          height_t_ns_.store(in.hdr.t_sensor_ns, std::memory_order_relaxed);
-          band_hint_m_.store(in.cloud ? in.cloud->footprint_median_height_m : std::numeric_limits<double>::quiet_NaN(),
-                             std::memory_order_release);
+        if (in.hdr.error.empty()) {
+          std::lock_guard<std::mutex> lock(height_mu_);
+          if (in.hdr.t_sensor_ns >= height_t_ns_.load(std::memory_order_relaxed)) {
+            height_t_ns_.store(in.hdr.t_sensor_ns, std::memory_order_relaxed);
+            band_hint_m_.store(in.cloud ? in.cloud->footprint_median_height_m : std::numeric_limits<double>::quiet_NaN(),
+                               std::memory_order_release);
+          }
         }
         runStage(stage_fault_, mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
@@ -354,9 +357,11 @@ void StereoGraph::build() {
             mon_.range_unknown_frames.fetch_add(1, std::memory_order_relaxed);
             // The footprint's points could not place the ground: the range's end stands for the
             // next frames' height (not a median of mismatches), so they name the range too.
-            if (std::isfinite(lim.implied_height_m) &&
-                height_t_ns_.load(std::memory_order_relaxed) == in.hdr.t_sensor_ns) {
-              band_hint_m_.store(lim.implied_height_m, std::memory_order_release);
+            if (std::isfinite(lim.implied_height_m)) {
+              std::lock_guard<std::mutex> lock(height_mu_);  // unless a newer frame has published since
+              if (height_t_ns_.load(std::memory_order_relaxed) == in.hdr.t_sensor_ns) {
+                band_hint_m_.store(lim.implied_height_m, std::memory_order_release);
+              }
             }
           }
           if (in.coarse_only) {

@@ -101,6 +101,7 @@ class StereoGraph {
   // read by the rectify node into each frame's header (footprint_height_m).
   std::atomic<double> band_hint_m_{std::numeric_limits<double>::quiet_NaN()};  // last footprint height (m)
   std::atomic<int64_t> height_t_ns_{0};  // its frame's sensor time
+  std::mutex height_mu_;  // the grid node's writers of the two above (readers load them as they are)
   std::function<double(int64_t)> altitude_hint_;  // setAltitudeHint(); empty = none
   /// A height older than this (or from the future) is not used: the band and the regions start again.
   static constexpr int64_t kHeightMaxAgeNs = 500'000'000;

@@ -17,6 +17,8 @@ struct Disparity {
   /// disp_px's pixels (a scaled or banded pass's range converted back), and the size of one of that
   /// pass's disparity steps in the same pixels (1 at full resolution, 2 at half). A true disparity
   /// outside the range cannot be measured; near its ends BM clamps. search_end_px 0 = not recorded.
+  /// With a region pass this is the fine pass's range: the coarse pixels around its box searched
+  /// the coarse pass's own (the same ends in metres, rounded outwards to whole steps).
   float search_min_px = 0;
   float search_end_px = 0;
   float search_step_px = 1;

@@ -55,9 +55,10 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
 /// What limitToSearchRange did.
 struct RangeLimit {
   bool applied = false;  ///< the verdict was made Unknown: the ground is beyond the range searched
-  /// applied and the footprint's own points could not place the ground: the height the range's end
-  /// implies (f*B / end for ground nearer, f*B / min for farther), to stand for the next frames'
-  /// last height so that the range keeps being named while the search cannot see; NaN otherwise
+  /// applied and the verdict was not Safe (its points could not vouch for the ground, so neither
+  /// can their median): the height the range's end implies (f*B / end for ground nearer, f*B / min
+  /// for farther), to stand for the next frames' last height so that the range keeps being named
+  /// while the search cannot see (until a Safe footprint measures it inside again); NaN otherwise
   /// (the measured height stands).
   double implied_height_m = std::numeric_limits<double>::quiet_NaN();
 };
