@@ -38,6 +38,7 @@ footprint:
   size_m: 1.0
   max_slope_deg: 10
   max_roughness_m: 0.05
+  disparity_noise_px: 0.25
 runtime:
   threads: 2
   max_in_flight: 1   # one frame at a time: OpenCV parallelises inside each stage

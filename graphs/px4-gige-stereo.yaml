@@ -37,6 +37,7 @@ matcher:
   type: bm
   num_disparities: 304    # reaches f*B/304 = 0.92 m (f = 1400 px, B = 0.2 m): touchdown at 1 m is 280 px
   block_size: 15
+  speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)
   region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
   region_close_min_box_px: 180  # once the coarse pass alone spans that box, it decides alone
@@ -48,6 +49,7 @@ footprint:
   size_m: 1.0
   max_slope_deg: 10
   max_roughness_m: 0.05
+  disparity_noise_px: 0.25  # the matcher's sub-pixel noise: roughness over the limit by less than h^2*0.25/(f*B) is UNKNOWN until lower
 mono:
   outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
   region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing

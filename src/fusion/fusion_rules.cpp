@@ -29,6 +29,9 @@ void validateFusionConfig(const FusionConfig& cfg) {
   if (!(cfg.mono_region_margin_m >= 0 && cfg.mono_region_margin_m <= 10)) {
     throw InputError("fusion", "fusion.mono_region_margin_m", "a margin in [0, 10] m");
   }
+  if (!(cfg.resolving_max_s >= 0 && cfg.resolving_max_s <= 60)) {
+    throw InputError("fusion", "fusion.resolving_max_s", "a time in [0, 60] s");
+  }
   if (!(cfg.nonrigid_hold_s >= 0 && cfg.nonrigid_hold_s <= 60)) {
     throw InputError("fusion", "fusion.nonrigid_hold_s", "a hold in [0, 60] s");
   }
@@ -53,16 +56,28 @@ namespace {
 struct Say {
   enum Kind { Vouch, NoVouch, Veto } kind = NoVouch;
   std::string reason;
+  bool resolving = false;  ///< NoVouch only from depth noise
 };
 
-Say stereoSays(const FusionInput& in) {
+Say stereoSays(const FusionInput& in, const FusionConfig& cfg) {
   if (in.stereo != nullptr && in.stereo->safety == terrain::CellSafety::Unsafe) {
     return {Say::Veto, "stereo: " + in.stereo->reason};  // geometry seen is enough to abort
   }
   if (!in.stereo_error.empty()) return {Say::NoVouch, "error: " + in.stereo_error};
   if (!in.attitude_ok) return {Say::NoVouch, in.attitude_why.empty() ? std::string("imu: no attitude") : in.attitude_why};
   if (in.stereo == nullptr) return {Say::NoVouch, "stereo: no result"};
-  if (in.stereo->safety == terrain::CellSafety::Unknown) return {Say::NoVouch, "stereo: " + in.stereo->reason};
+  if (in.stereo->safety == terrain::CellSafety::Unknown) {
+    if (in.stereo->resolving && in.resolving_held_s >= cfg.resolving_max_s) {
+      // Noise comes and goes; a cell over its limit for this long is the ground's own shape.
+      std::string why = in.stereo->reason;
+      const std::string hint = ": descend to resolve";
+      if (why.size() >= hint.size() && why.compare(why.size() - hint.size(), hint.size(), hint) == 0) {
+        why.resize(why.size() - hint.size());
+      }
+      return {Say::Veto, fmt::format("stereo: {}, still after {:.1f} s: persistent, not noise", why, in.resolving_held_s)};
+    }
+    return {Say::NoVouch, "stereo: " + in.stereo->reason, in.stereo->resolving};
+  }
   return {Say::Vouch, "stereo: ok"};
 }
 
@@ -91,7 +106,7 @@ Say monoSays(const FusionInput& in, const FusionConfig& cfg) {
 
 FusedDecision fuse(const FusionInput& in, const FusionConfig& cfg) {
   std::vector<Say> says;
-  if (cfg.cues != "mono") says.push_back(stereoSays(in));
+  if (cfg.cues != "mono") says.push_back(stereoSays(in, cfg));
   if (cfg.cues != "stereo") says.push_back(monoSays(in, cfg));
   const bool nonrigid = cfg.cues != "stereo" && says.back().kind == Say::Veto;
   const double e_mono = in.mono != nullptr ? decidingMonoError(*in.mono, cfg) : std::nan("");
@@ -113,15 +128,19 @@ FusedDecision fuse(const FusionInput& in, const FusionConfig& cfg) {
     }
   }
   std::string vetoes, unvouched;
+  bool resolving = true;  // every cue that does not vouch is resolving
   auto append = [](std::string& list, const std::string& r) {
     if (list.find(r) == std::string::npos) list += (list.empty() ? "" : "; ") + r;  // e.g. one "error: expired"
   };
   for (const Say& s : says) {
     if (s.kind == Say::Veto) append(vetoes, s.reason);
-    if (s.kind == Say::NoVouch) append(unvouched, s.reason);
+    if (s.kind == Say::NoVouch) {
+      append(unvouched, s.reason);
+      resolving = resolving && s.resolving;
+    }
   }
   if (!vetoes.empty()) return {Decision::Abort, vetoes, nonrigid, e_mono, false};
-  if (!unvouched.empty()) return {Decision::Unknown, unvouched, nonrigid, e_mono, hold};
+  if (!unvouched.empty()) return {Decision::Unknown, unvouched, nonrigid, e_mono, hold, resolving && !hold};
   if (cfg.cues == "both") return {Decision::Land, "stereo+mono: ok", nonrigid, e_mono, false};
   return {Decision::Land, cfg.cues + ": ok", nonrigid, e_mono, false};
 }

@@ -25,6 +25,7 @@ std::string toJsonLine(const DecisionRecord& r) {
   j["decision"] = toString(r.decision);
   j["reason"] = r.reason;
   if (r.hold) j["hold"] = true;
+  if (r.resolving) j["resolving"] = true;
   j["latency_ms"] = round3(r.latency_ms);
   j["slope_deg"] = num(round3(r.slope_deg));
   j["roughness_m"] = num(std::isfinite(r.roughness_m) ? std::round(r.roughness_m * 1e5) / 1e5 : r.roughness_m);
@@ -87,6 +88,7 @@ bool DecisionSink::complete(const DecisionMsg& msg) {
   r.decision = msg.decision;
   r.reason = msg.reason;
   r.hold = msg.hold;
+  r.resolving = msg.resolving;
   r.slope_deg = msg.slope_deg;
   r.roughness_m = msg.roughness_m;
   r.coverage = msg.coverage;
@@ -106,6 +108,7 @@ void DecisionSink::writeLocked(DecisionRecord& r) {
     r.decision = Decision::Abort;
     r.reason = override_;
     r.hold = false;
+    r.resolving = false;
     ++override_aborts_;
   }
   r.emit_ns = steadyNowNs();

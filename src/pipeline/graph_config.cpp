@@ -155,6 +155,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
             "a cell not seen this close to one of its edges (an occluded strip) => unknown; at least 3 sample spacings");
     c.field("max_range_edge_share", f.max_range_edge_share, 0, 1,
             "more of the footprint's points than this share at an end of the disparity range searched => unknown (ground beyond the range)");
+    c.field("disparity_noise_px", f.disparity_noise_px, 0, 8,
+            "the matcher's sub-pixel disparity noise (1 sigma): a slope or roughness over its limit by no more than the depth noise h^2*this/(f*B) explains => unknown, resolving lower down (0 = none)");
   });
   b.section("mono", [&](ConfigBinder& c) {
     auto& m = g.mono;
@@ -187,6 +189,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.choice("mono_region", f.mono_region, {"footprint", "image"}, "homography error that decides: over the footprint or the whole image");
     c.field("mono_region_margin_m", f.mono_region_margin_m, 0, 10, "footprint region: margin around the footprint (m)");
     c.field("nonrigid_hold_s", f.nonrigid_hold_s, 0, 60, "non-rigid surface on ground stereo vouches for: UNKNOWN (hold) at most this long, then ABORT (0 = no hold)");
+    c.field("resolving_max_s", f.resolving_max_s, 0, 60,
+            "stereo within its depth noise (resolving): UNKNOWN at most this long without a break, then ABORT (noise does not persist)");
     c.field("nonrigid_clearing_s", f.nonrigid_clearing_s, 0, 60, "hold: from this far in, the error must be falling (clearing) or ABORT");
     c.field("nonrigid_clearing_ratio", f.nonrigid_clearing_ratio, 0.01, 1, "hold: clearing = error at most this fraction of its peak in the hold");
   });

@@ -32,6 +32,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
   BaselineResult out;
   int mono_valid = 0;
   double last_height_m = std::numeric_limits<double>::quiet_NaN();  // the previous frame's, as the graph's
+  int64_t resolving_since_ns = -1;  // the stereo verdicts' current resolving run, as the graph's decide node
   capture::SourceEvent ev;
   cv::Mat l, r;
   while (source.next(ev)) {
@@ -50,11 +51,12 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
           const Eigen::Matrix3d R_level_rect = levelFromRect(madgwick.q_world_body(), R_cam0_rect);
           const terrain::PointCloud pc = cloud.build(d, R_level_rect);
           const terrain::GridResult cells = grid.evaluate(pc);
+          const double fb_px_m = rectifier.geometry().K(0, 0) * rectifier.geometry().baseline_m;
           verdict = terrain::evaluateFootprint(cells, cfg.footprint,
-                                               stereo::measurableView(rectifier.geometry(), cfg.matcher.matcher, R_level_rect));
-          const terrain::RangeLimit lim = terrain::limitToSearchRange(
-              verdict, cells, pc, cfg.footprint, rectifier.geometry().K(0, 0) * rectifier.geometry().baseline_m,
-              last_height_m);
+                                               stereo::measurableView(rectifier.geometry(), cfg.matcher.matcher, R_level_rect),
+                                               stereo::depthNoise(rectifier.geometry(), cfg.matcher.matcher, pc));
+          const terrain::RangeLimit lim =
+              terrain::limitToSearchRange(verdict, cells, pc, cfg.footprint, fb_px_m, last_height_m);
           last_height_m = std::isfinite(lim.implied_height_m) ? lim.implied_height_m : pc.footprint_median_height_m;
           in.stereo = &verdict;
         }
@@ -66,7 +68,13 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
         in.mono = &h;
         in.mono_valid_frames = mono_valid;
       }
+      in.resolving_held_s = resolving_since_ns >= 0 ? nsToS(ev.t_sensor_ns - resolving_since_ns) : 0.0;
       const fusion::FusedDecision dec = fusion::fuse(in, cfg.fusion);
+      if (in.stereo != nullptr && !in.stereo->resolving) {
+        resolving_since_ns = -1;
+      } else if (in.stereo != nullptr && resolving_since_ns < 0) {
+        resolving_since_ns = ev.t_sensor_ns;
+      }
       ++out.frames;
       out.land += dec.decision == Decision::Land;
       out.abort += dec.decision == Decision::Abort;

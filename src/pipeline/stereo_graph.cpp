@@ -346,11 +346,12 @@ void StereoGraph::build() {
         runStage(stage_fault_, mon_, in.coarse_only ? 0 : deadline_ns_, Stage::Grid, m, [&](VerdictMsg& out) {
           if (!in.cloud) return;
           auto grid = std::make_shared<const terrain::GridResult>(grid_->evaluate(*in.cloud));
+          const auto& geom = rectifier_->geometry();
           terrain::StereoVerdict v = terrain::evaluateFootprint(
-              *grid, cfg_.footprint, stereo::measurableView(rectifier_->geometry(), cfg_.matcher.matcher, in.R_level_rect));
+              *grid, cfg_.footprint, stereo::measurableView(geom, cfg_.matcher.matcher, in.R_level_rect),
+              stereo::depthNoise(geom, cfg_.matcher.matcher, *in.cloud));
           // Ground nearer or farther than this frame's search could see: UNKNOWN naming the range,
           // never a slope or a step read off clamped disparities.
-          const auto& geom = rectifier_->geometry();
           const terrain::RangeLimit lim = terrain::limitToSearchRange(
               v, *grid, *in.cloud, cfg_.footprint, geom.K(0, 0) * geom.baseline_m, in.hdr.footprint_height_m);
           if (lim.applied) {
@@ -368,6 +369,7 @@ void StereoGraph::build() {
             // The height for the next frame's region comes from this frame; its coarse map does not
             // vouch for the footprint.
             v.safety = terrain::CellSafety::Unknown;
+            v.resolving = false;
             v.reason = "bootstrap: no height yet, coarse match only (matcher.region)";
           }
           out.verdict = std::make_shared<const terrain::StereoVerdict>(std::move(v));
@@ -436,25 +438,35 @@ void StereoGraph::build() {
                                     ? static_cast<double>(t_frame - nonrigid_since_ns_) * 1e-9
                                     : 0.0;
           fin.nonrigid_peak_px = nonrigid_since_ns_ >= 0 ? nonrigid_peak_px_ : 0.0;
+          fin.resolving_held_s = resolving_since_ns_ >= 0 && t_frame >= resolving_since_ns_
+                                     ? static_cast<double>(t_frame - resolving_since_ns_) * 1e-9
+                                     : 0.0;
         }
         try {
           const fusion::FusedDecision d = fusion::fuse(fin, cfg_.fusion);
           m.decision = d.decision;
           m.reason = d.reason;
           m.hold = d.hold;
+          m.resolving = d.resolving;
           if (cfg_.fusion.cues == "both") {
             fusion::FusionConfig alone = cfg_.fusion;
             alone.cues = "stereo";
             const fusion::FusedDecision s = fusion::fuse(fin, alone);
-            m.stereo_alone = {true, s.decision, s.reason};
+            m.stereo_alone = {true, s.decision, s.reason, s.resolving};
             alone.cues = "mono";
             alone.mono_region = "image";
             const fusion::FusedDecision o = fusion::fuse(fin, alone);
-            m.mono_alone = {true, o.decision, o.reason};
+            m.mono_alone = {true, o.decision, o.reason, o.resolving};
           }
           std::lock_guard<std::mutex> lock(hold_mu_);
           if (t_frame >= hold_last_t_ns_) {  // frames may reach decide out of order; the newest rules
             hold_last_t_ns_ = t_frame;
+            // A frame without a verdict (a stage error) neither breaks the run nor extends it.
+            if (fin.stereo != nullptr && !fin.stereo->resolving) {
+              resolving_since_ns_ = -1;
+            } else if (fin.stereo != nullptr && resolving_since_ns_ < 0) {
+              resolving_since_ns_ = t_frame;
+            }
             if (!d.mono_nonrigid) {
               nonrigid_since_ns_ = -1;
               nonrigid_peak_px_ = 0.0;

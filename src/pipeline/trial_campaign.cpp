@@ -402,7 +402,8 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
      << ") over a simulated "
         "surface, seeded by `sim.seed`. The descent stops at the first ABORT, or at "
      << r.unknown_hold_frames
-     << " UNKNOWN decisions in a row (a non-rigid hold does not stop it), and lands otherwise. "
+     << " UNKNOWN decisions in a row (neither a non-rigid hold nor a resolving UNKNOWN, the stereo cue within its "
+        "depth noise h^2 sigma_d/(f B) high up, stops it), and lands otherwise, when a LAND followed the last resolving frame. "
         "Success: it landed where the simulator's truth at touchdown says the footprint is safe and textured, "
         "or it stopped where it says unsafe (or textureless, which the pipeline cannot vouch for). "
         "The three modes judge the same descents: the fused decision, and what each cue alone decided "
@@ -516,7 +517,7 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
 
 std::string campaignCsv(const CampaignResult& r) {
   std::ostringstream out;
-  out << "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,reason\n";
+  out << "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,resolving_frames,reason\n";
   const auto& modes = campaignModes();
   for (const auto& run : r.runs) {
     for (size_t m = 0; m < modes.size(); ++m) {
@@ -524,7 +525,7 @@ std::string campaignCsv(const CampaignResult& r) {
       out << r.rows[run.row].name << ',' << run.seed << ',' << modeName(modes[m]) << ',' << outcomeWord(o) << ','
           << (run.success(m) ? 1 : 0) << ',' << (run.expect_land ? "land" : "stop") << ','
           << (o.landed ? std::string() : num(o.stop_altitude_m, 3)) << ',' << o.hold_frames << ','
-          << csvQuote(o.landed ? std::string() : o.stop_reason) << '\n';
+          << o.resolving_frames << ',' << csvQuote(o.landed ? std::string() : o.stop_reason) << '\n';
     }
   }
   return out.str();

@@ -133,4 +133,14 @@ terrain::InView measurableView(const RectifiedGeometry& geom, const MatcherConfi
   };
 }
 
+terrain::DepthNoise depthNoise(const RectifiedGeometry& geom, const MatcherConfig& matcher,
+                               const terrain::PointCloud& cloud) {
+  terrain::DepthNoise n;
+  n.focal_px = geom.K(0, 0);
+  n.fb_px_m = geom.K(0, 0) * geom.baseline_m;
+  n.step_px = cloud.search_step_px > 0 ? cloud.search_step_px : 1.0;
+  n.window_px = matcher.block_size;
+  return n;
+}
+
 }  // namespace lz::stereo

@@ -11,7 +11,7 @@ namespace lz::terrain {
 
 namespace {
 
-enum class Why { None, FewPoints, Coverage, EdgeGap, Slope, Roughness };
+enum class Why { None, FewPoints, Coverage, EdgeGap, DepthNoise, Slope, Roughness };
 
 struct CellEval {
   CellSafety safety = CellSafety::Unknown;
@@ -19,7 +19,30 @@ struct CellEval {
   double coverage = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
   double severity = 0;  // Unsafe: value / limit; Unknown: how far below the limit (higher = worse)
   double edge_gap_m = 0, edge_gap_limit_m = 0;  // Why::EdgeGap
+  double depth_noise_m = 0, tilt_noise_deg = 0, height_m = 0;  // Why::DepthNoise
 };
+
+/// What depth noise alone does to a cell's fit (DepthNoise in footprint.hpp): the roughness it
+/// shows (sigma_z) and the tilt of its plane per axis (sigma_t, as tan); h is the camera's height
+/// over the cell's points (level frame, camera at the origin). Zero without a noise model.
+struct CellNoise {
+  double h_m = 0, sigma_z_m = 0, sigma_t = 0;
+};
+
+CellNoise cellNoise(const Cell& c, double s, const FootprintConfig& cfg, const DepthNoise& dn) {
+  CellNoise n;
+  n.h_m = std::max(0.0, -c.fit.centroid_m.z());
+  if (!(dn.fb_px_m > 0) || !(cfg.disparity_noise_px > 0) || !(s > 0)) return n;
+  const double step = std::max(dn.step_px, 1e-9);
+  n.sigma_z_m = n.h_m * n.h_m * cfg.disparity_noise_px * step / dn.fb_px_m;
+  // Independent windows in the cell: its side over a window's ground size, squared; at least one,
+  // at most one per point.
+  const double window_m = dn.focal_px > 0 ? dn.window_px * step * n.h_m / dn.focal_px : 0.0;
+  double windows = window_m > 0 ? (s / window_m) * (s / window_m) : static_cast<double>(c.fit.count);
+  windows = std::clamp(windows, 1.0, std::max(1.0, static_cast<double>(c.fit.count)));
+  n.sigma_t = n.sigma_z_m * std::sqrt(12.0) / (s * std::sqrt(windows));
+  return n;
+}
 
 /// How far the cell's points stop short of its edges (m), over the edges whose unseen strip is in
 /// view (its middle, at the fitted plane's height); 0 if none is.
@@ -41,7 +64,7 @@ double edgeGap(const Cell& c, double s, const InView& in_view) {
   return worst;
 }
 
-CellEval classify(const Cell& c, const FootprintConfig& cfg, double s, const InView& in_view) {
+CellEval classify(const Cell& c, const FootprintConfig& cfg, double s, const InView& in_view, const DepthNoise& dn) {
   CellEval e;
   if (c.expected_points > 0) {
     e.coverage = static_cast<double>(c.fit.count) / static_cast<double>(c.expected_points);
@@ -68,8 +91,22 @@ CellEval classify(const Cell& c, const FootprintConfig& cfg, double s, const InV
                                                    : std::numeric_limits<double>::infinity();
   const double rough_ratio = cfg.max_roughness_m > 0 ? c.fit.roughness_m / cfg.max_roughness_m
                                                      : std::numeric_limits<double>::infinity();
-  const bool steep = c.fit.slope_deg > cfg.max_slope_deg;
-  const bool rough = c.fit.roughness_m > cfg.max_roughness_m;
+  bool steep = c.fit.slope_deg > cfg.max_slope_deg;
+  bool rough = c.fit.roughness_m > cfg.max_roughness_m;
+  bool within_noise = false;
+  CellNoise noise;
+  if (steep || rough) {
+    // Over a limit: unsafe only by more than the depth noise at this height explains.
+    noise = cellNoise(c, s, cfg, dn);
+    constexpr double kDeg = M_PI / 180.0;
+    const double t = std::tan(std::min(c.fit.slope_deg, 89.9) * kDeg), t_max = std::tan(cfg.max_slope_deg * kDeg);
+    const double r = c.fit.roughness_m;
+    const bool steep_beyond = steep && t - 3.0 * noise.sigma_t > t_max;
+    const bool rough_beyond = rough && r * r - noise.sigma_z_m * noise.sigma_z_m > cfg.max_roughness_m * cfg.max_roughness_m;
+    within_noise = !steep_beyond && !rough_beyond;
+    steep = steep_beyond;
+    rough = rough_beyond;
+  }
   if (steep || rough) {
     e.safety = CellSafety::Unsafe;
     // Name the limit exceeded the most.
@@ -90,6 +127,15 @@ CellEval classify(const Cell& c, const FootprintConfig& cfg, double s, const InV
     e.severity = gap / std::max(gap_limit, 1e-9);
     return e;
   }
+  if (within_noise) {
+    e.safety = CellSafety::Unknown;
+    e.why = Why::DepthNoise;
+    e.depth_noise_m = noise.sigma_z_m;
+    e.tilt_noise_deg = std::atan(noise.sigma_t) * 180.0 / M_PI;
+    e.height_m = noise.h_m;
+    e.severity = std::max(slope_ratio, rough_ratio);
+    return e;
+  }
   e.safety = CellSafety::Safe;
   return e;
 }
@@ -101,6 +147,17 @@ std::string describe(const Cell& c, const CellEval& e, const FootprintConfig& cf
     case Why::Roughness:
       return fmt::format("roughness {:.3f} m > {:.3f} in cell ({},{})", c.fit.roughness_m, cfg.max_roughness_m, c.ix,
                          c.iy);
+    case Why::DepthNoise: {
+      const bool slope = c.fit.slope_deg > cfg.max_slope_deg;
+      const bool rough = c.fit.roughness_m > cfg.max_roughness_m;
+      std::string over;
+      if (slope) over = fmt::format("slope {:.1f} deg > {:.1f}", c.fit.slope_deg, cfg.max_slope_deg);
+      if (rough) {
+        over += fmt::format("{}roughness {:.3f} m > {:.3f}", slope ? ", " : "", c.fit.roughness_m, cfg.max_roughness_m);
+      }
+      return fmt::format("{} within depth noise ({:.3f} m, tilt {:.1f} deg at {:.1f} m) in cell ({},{}): descend to resolve",
+                         over, e.depth_noise_m, e.tilt_noise_deg, e.height_m, c.ix, c.iy);
+    }
     case Why::FewPoints:
       if (c.fit.count >= 3 && c.fit.count >= static_cast<size_t>(std::max(cfg.min_points_per_cell, 0))) {
         return fmt::format("degenerate points ({}, no plane) in cell ({},{})", c.fit.count, c.ix, c.iy);
@@ -120,7 +177,8 @@ std::string describe(const Cell& c, const CellEval& e, const FootprintConfig& cf
 
 }  // namespace
 
-StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg, const InView& in_view) {
+StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg, const InView& in_view,
+                                const DepthNoise& noise) {
   StereoVerdict v;
   const size_t n = grid.cells.size();
   v.cells.assign(n, CellSafety::Unknown);
@@ -134,7 +192,7 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
   int worst_unsafe = -1, worst_unknown = -1;
   for (size_t i = 0; i < n; ++i) {
     const Cell& c = grid.cells[i];
-    evals[i] = classify(c, cfg, s, in_view);
+    evals[i] = classify(c, cfg, s, in_view, noise);
     v.cells[i] = evals[i].safety;
     const double cx = c.x0_m + 0.5 * s, cy = c.y0_m + 0.5 * s;
     const bool in = std::abs(cx) <= half && std::abs(cy) <= half;
@@ -152,8 +210,9 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
         worst_unsafe = static_cast<int>(i);
       }
     } else if (e.safety == CellSafety::Unknown) {
-      // Too few points is worse than low coverage; within a kind, the larger severity.
-      const auto rank = [](const CellEval& x) { return x.why == Why::FewPoints ? 1 : 0; };
+      // Too few points is worse than low coverage, which is worse than depth noise (the one that
+      // resolves lower down); within a kind, the larger severity.
+      const auto rank = [](const CellEval& x) { return x.why == Why::FewPoints ? 2 : x.why == Why::DepthNoise ? 0 : 1; };
       if (worst_unknown < 0) {
         worst_unknown = static_cast<int>(i);
       } else {
@@ -175,6 +234,7 @@ StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& c
     const auto i = static_cast<size_t>(worst_unknown);
     v.safety = CellSafety::Unknown;
     v.reason = describe(grid.cells[i], evals[i], cfg);
+    v.resolving = evals[i].why == Why::DepthNoise;  // the worst unknown: so every one is depth noise
   } else {
     v.safety = CellSafety::Safe;
     v.reason = "ok";
@@ -235,6 +295,7 @@ RangeLimit limitToSearchRange(StereoVerdict& v, const GridResult& grid, const Po
     if (d_end > 0) out.implied_height_m = fb_px_m / d_end;
   }
   v.safety = CellSafety::Unknown;
+  v.resolving = false;
   v.reason = std::move(reason);
   for (size_t i = 0; i < v.cells.size() && i < v.in_footprint.size(); ++i) {
     if (v.in_footprint[i]) v.cells[i] = CellSafety::Unknown;

@@ -284,4 +284,43 @@ TEST(FusionRules, ConfigErrorsNameTheKey) {
   EXPECT_EQ(key(c), "fusion.nonrigid_clearing_ratio");
 }
 
+TEST(FusionRules, StereoWithinItsDepthNoiseIsAResolvingUnknown) {
+  StereoVerdict noise = verdict(CellSafety::Unknown,
+                                "roughness 0.070 m > 0.050 within depth noise 0.107 m at 6.0 m in cell (2,3): descend to resolve");
+  noise.resolving = true;
+  const auto ground = mono(0.05);
+  const auto d = fuse(input(&noise, &ground));
+  EXPECT_EQ(d.decision, Decision::Unknown);
+  EXPECT_TRUE(d.resolving);
+  EXPECT_FALSE(d.hold);
+  EXPECT_EQ(d.reason, "stereo: " + noise.reason);
+  EXPECT_TRUE(fuse(input(&noise, nullptr), cues("stereo")).resolving);
+  // Another cue that cannot vouch makes it a plain UNKNOWN: descending does not fix that.
+  const auto bare = mono(0.05, 0.1);
+  const auto u = fuse(input(&noise, &bare));
+  EXPECT_EQ(u.decision, Decision::Unknown);
+  EXPECT_FALSE(u.resolving);
+  // A mono veto still aborts: stereo within its noise does not vouch for the hold.
+  const auto water = mono(2.5);
+  const auto a = fuse(input(&noise, &water));
+  EXPECT_EQ(a.decision, Decision::Abort);
+  EXPECT_FALSE(a.resolving);
+  // Any other stereo UNKNOWN is not resolving.
+  EXPECT_FALSE(fuse(input(&kUnknown, &ground)).resolving);
+  // Noise comes and goes: resolving without a break for resolving_max_s (1 s) is ABORT.
+  FusionInput held = input(&noise, &ground);
+  held.resolving_held_s = 0.9;
+  EXPECT_EQ(fuse(held).decision, Decision::Unknown);
+  held.resolving_held_s = 1.0;
+  const auto persistent = fuse(held);
+  EXPECT_EQ(persistent.decision, Decision::Abort);
+  EXPECT_FALSE(persistent.resolving);
+  EXPECT_NE(persistent.reason.find("still after 1.0 s: persistent, not noise"), std::string::npos) << persistent.reason;
+  EXPECT_EQ(persistent.reason.find("descend to resolve"), std::string::npos) << persistent.reason;
+  EXPECT_EQ(fuse(held, cues("stereo")).decision, Decision::Abort);
+  FusionConfig patient;
+  patient.resolving_max_s = 2.0;
+  EXPECT_EQ(fuse(held, patient).decision, Decision::Unknown);
+}
+
 }  // namespace

@@ -26,9 +26,13 @@ namespace {
 using lz::pipeline::DecisionRecord;
 
 lz::pipeline::GraphConfig descent(const std::vector<std::string>& sets, bool band) {
-  // The band acts on the stereo branch only; the stereo cue alone keeps these runs short.
+  // The band acts on the stereo branch only; the stereo cue alone keeps these runs short. These
+  // runs compare the matcher's passes, so the verdict's depth-noise model is off: it rightly reads a
+  // pass matched below full resolution as noisier (footprint.disparity_noise_px), which would make
+  // a difference that is not the matcher's.
   std::vector<std::string> all = {"runtime.deterministic=true", "sim.fps=8", "fusion.cues=stereo",
-                                  std::string("matcher.band=") + (band ? "true" : "false")};
+                                  std::string("matcher.band=") + (band ? "true" : "false"),
+                                  "footprint.disparity_noise_px=0"};
   all.insert(all.end(), sets.begin(), sets.end());
   return lz::test::graphFrom("{}", all);
 }

@@ -80,7 +80,7 @@ TEST(LzEvalTrials, SmokeCampaignWritesReportCsvAndPngsIndependentOfJobs) {
   const std::string csv_a = readFile(a / "trials.csv"), csv_b = readFile(b / "trials.csv");
   const auto rows = lines(csv_a);
   ASSERT_EQ(rows.size(), 1u + 2 * 2 * 3) << csv_a;
-  EXPECT_EQ(rows[0], "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,reason");
+  EXPECT_EQ(rows[0], "row,seed,mode,outcome,success,expected,stop_altitude_m,hold_frames,resolving_frames,reason");
   EXPECT_EQ(csv_a, csv_b) << "results depend on --jobs or the OpenCV backend";
   // Flat ground lands, the box under the drone stops it (stereo sees it; fused must not land).
   for (const auto& l : rows) {
@@ -227,8 +227,8 @@ TEST(LzEvalTrialsLib, SuccessAndFalseLandFromTruth) {
   EXPECT_TRUE(run.falseLand(1));
   EXPECT_FALSE(run.falseLand(2));
   const std::string csv = lz::pipeline::campaignCsv(r);
-  EXPECT_NE(csv.find("water,1,fused,ABORT,1,stop,1.800,0,\"mono: non-rigid, \"\"not clearing\"\"\""), std::string::npos) << csv;
-  EXPECT_NE(csv.find("water,1,stereo,LAND,0,stop,,0,\"\""), std::string::npos) << csv;
+  EXPECT_NE(csv.find("water,1,fused,ABORT,1,stop,1.800,0,0,\"mono: non-rigid, \"\"not clearing\"\"\""), std::string::npos) << csv;
+  EXPECT_NE(csv.find("water,1,stereo,LAND,0,stop,,0,0,\"\""), std::string::npos) << csv;
   const std::string md = lz::pipeline::campaignMarkdown(r, "cmd");
   EXPECT_NE(md.find("| Water | 1 | 1 | 100% | 0 | 0 | stop |"), std::string::npos) << md;
   EXPECT_NE(md.find("| Water | 1 | 1 | 0% | 1 | 1 | stop |"), std::string::npos) << md;

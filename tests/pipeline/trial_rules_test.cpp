@@ -74,4 +74,47 @@ TEST(TrialRules, CueAloneModesFollowEachCue) {
   EXPECT_EQ(none.stop_reason, "no mono-alone decision");
 }
 
+TEST(TrialRules, ResolvingUnknownsDescendOnButNeverLandByThemselves) {
+  std::vector<DecisionRecord> s;
+  for (int i = 0; i < 20; ++i) {
+    auto r = rec(i, Decision::Unknown, false, 6.0 - 0.1 * i);
+    r.resolving = true;
+    r.reason = "stereo: roughness ... within depth noise ...: descend to resolve";
+    s.push_back(r);
+  }
+  // Twenty in a row, high up, then the ground is vouched for: it lands.
+  s.push_back(rec(20, Decision::Land, false, 3.9));
+  auto o = evaluateTrial(s);
+  EXPECT_TRUE(o.landed);
+  EXPECT_EQ(o.resolving_frames, 20u);
+  // Without the final LAND it stops at its end, UNKNOWN, naming the depth noise.
+  s.pop_back();
+  o = evaluateTrial(s);
+  EXPECT_FALSE(o.landed);
+  EXPECT_EQ(o.stop_seq, 19);
+  EXPECT_EQ(o.stop_decision, Decision::Unknown);
+  EXPECT_NE(o.stop_reason.find("without a LAND after depth noise"), std::string::npos) << o.stop_reason;
+  // Resolving frames do not break a run of plain UNKNOWN: five of those still stop it.
+  s.clear();
+  for (int i = 0; i < 10; ++i) {
+    auto r = rec(i, Decision::Unknown, false);
+    r.resolving = i % 2 == 1;
+    s.push_back(r);
+  }
+  o = evaluateTrial(s);
+  EXPECT_FALSE(o.landed);
+  EXPECT_EQ(o.stop_seq, 8);
+  // A cue alone follows its own resolving flag.
+  s.clear();
+  for (int i = 0; i < 8; ++i) {
+    auto r = rec(i, Decision::Land);
+    r.stereo_alone = {true, i < 7 ? Decision::Unknown : Decision::Land, "stereo: ... within depth noise", i < 7};
+    s.push_back(r);
+  }
+  TrialRules stereo;
+  stereo.mode = TrialMode::StereoAlone;
+  EXPECT_TRUE(evaluateTrial(s, stereo).landed);
+  EXPECT_EQ(evaluateTrial(s, stereo).resolving_frames, 7u);
+}
+
 }  // namespace

@@ -201,4 +201,87 @@ TEST(Footprint, FewPointsBelowTheMinimumIsUnknown) {
   EXPECT_TRUE(std::isnan(v.min_coverage));  // density unknown
 }
 
+TEST(Footprint, RoughnessWithinTheDepthNoiseIsUnknownAndResolvesLowerDown) {
+  // f*B = 84 px m (the simulated ZED-like rig) and sigma_d = 0.25 px: the depth noise is
+  // h^2 * 0.25 / 84 = 0.107 m at 6 m, 0.012 m at 2 m. The same 7 cm of roughness then reads:
+  lz::terrain::DepthNoise kFb;
+  kFb.fb_px_m = 84.0;  // no focal length: one window per point, so no tilt noise to speak of
+  const auto at = [](double h_m) { return makeCloud([h_m](double, double) { return -h_m; }, kDensity, 0.07, 11); };
+  const GridResult high = TerrainGrid(GridConfig{}).evaluate(at(6.0));
+  const GridResult low = TerrainGrid(GridConfig{}).evaluate(at(2.0));
+  const FootprintConfig fc;
+  // at 6 m within the noise: neither unsafe nor safe, and resolving;
+  const StereoVerdict v6 = evaluateFootprint(high, fc, {}, kFb);
+  EXPECT_EQ(v6.safety, CellSafety::Unknown) << v6.reason;
+  EXPECT_TRUE(v6.resolving);
+  EXPECT_TRUE(contains(v6.reason, "roughness 0.07")) << v6.reason;
+  EXPECT_TRUE(contains(v6.reason, "within depth noise (0.107 m, tilt")) << v6.reason;
+  EXPECT_TRUE(contains(v6.reason, "at 6.0 m)")) << v6.reason;
+  EXPECT_TRUE(contains(v6.reason, "descend to resolve")) << v6.reason;
+  // at 2 m beyond it: unsafe, as without a noise model;
+  const StereoVerdict v2 = evaluateFootprint(low, fc, {}, kFb);
+  EXPECT_EQ(v2.safety, CellSafety::Unsafe) << v2.reason;
+  EXPECT_FALSE(v2.resolving);
+  EXPECT_TRUE(contains(v2.reason, "roughness")) << v2.reason;
+  // without f*B or with sigma_d = 0 there is no noise model: unsafe at 6 m too.
+  EXPECT_EQ(evaluateFootprint(high, fc).safety, CellSafety::Unsafe);
+  FootprintConfig strict;
+  strict.disparity_noise_px = 0;
+  EXPECT_EQ(evaluateFootprint(high, strict, {}, kFb).safety, CellSafety::Unsafe);
+  // Roughness above even the noise is unsafe at 6 m: 0.2 m is not explained by 0.107 m.
+  const GridResult very = TerrainGrid(GridConfig{}).evaluate(
+      makeCloud([](double, double) { return -6.0; }, kDensity, 0.2, 12));
+  EXPECT_EQ(evaluateFootprint(very, fc, {}, kFb).safety, CellSafety::Unsafe);
+  // Within the limit is safe however high: noise only adds roughness.
+  const GridResult smooth = TerrainGrid(GridConfig{}).evaluate(
+      makeCloud([](double, double) { return -6.0; }, kDensity, 0.02, 13));
+  const StereoVerdict vs = evaluateFootprint(smooth, fc, {}, kFb);
+  EXPECT_EQ(vs.safety, CellSafety::Safe) << vs.reason;
+  EXPECT_FALSE(vs.resolving);
+}
+
+TEST(Footprint, AnotherUnknownCellIsNotResolving) {
+  // A footprint cell without points next to cells within the depth noise: what lower down cannot
+  // fix by itself (nothing seen) names the verdict, and it is not resolving.
+  const PointCloud cloud = makeCloud([](double, double) { return -6.0; }, kDensity, 0.07, 14, 1.5,
+                                     [](double x, double y) { return !(x > 0 && x < 0.5 && y > 0 && y < 0.5); });
+  lz::terrain::DepthNoise noise;
+  noise.fb_px_m = 84.0;
+  const StereoVerdict v = evaluateFootprint(TerrainGrid(GridConfig{}).evaluate(cloud), FootprintConfig{}, {}, noise);
+  EXPECT_EQ(v.safety, CellSafety::Unknown);
+  EXPECT_FALSE(v.resolving);
+  EXPECT_TRUE(contains(v.reason, "too few points")) << v.reason;
+}
+
+TEST(Footprint, ATiltWithinTheNoiseOfFewMatchingWindowsIsUnknownAndAStepIsNot) {
+  // The rig at 6 m: f = 700 px, f*B = 84 px m, 15 px windows: a window spans 0.13 m of ground, so a
+  // 0.5 m cell holds 15 independent ones; depth noise 0.107 m tilts its plane by ~10.8 deg per axis.
+  lz::terrain::DepthNoise rig;
+  rig.fb_px_m = 84.0;
+  rig.focal_px = 700.0;
+  rig.window_px = 15;
+  const FootprintConfig fc;
+  const double t14 = std::tan(14.0 * kDeg), t45 = std::tan(45.0 * kDeg);
+  const auto tilted = [](double t, double h) {
+    return TerrainGrid(GridConfig{}).evaluate(makeCloud([t, h](double x, double) { return -h + t * x; }, kDensity, 0.01, 21));
+  };
+  // 14 deg at 6 m: within the tilt noise.
+  const StereoVerdict v14 = evaluateFootprint(tilted(t14, 6.0), fc, {}, rig);
+  EXPECT_EQ(v14.safety, CellSafety::Unknown) << v14.reason;
+  EXPECT_TRUE(v14.resolving);
+  EXPECT_TRUE(contains(v14.reason, "slope 14.") && contains(v14.reason, "within depth noise")) << v14.reason;
+  // 45 deg at 6 m (a chair's backrest): beyond three times it.
+  const StereoVerdict v45 = evaluateFootprint(tilted(t45, 6.0), fc, {}, rig);
+  EXPECT_EQ(v45.safety, CellSafety::Unsafe) << v45.reason;
+  EXPECT_TRUE(contains(v45.reason, "slope 45.")) << v45.reason;
+  // 14 deg at 2.5 m: the tilt noise fell as h^3 (to ~0.8 deg), so it is unsafe.
+  const StereoVerdict v3 = evaluateFootprint(tilted(t14, 2.5), fc, {}, rig);
+  EXPECT_EQ(v3.safety, CellSafety::Unsafe) << v3.reason;
+  // A pass matched at 1/2 doubles both the disparity noise and the window in full-res pixels.
+  lz::terrain::DepthNoise half = rig;
+  half.step_px = 2;
+  EXPECT_EQ(evaluateFootprint(tilted(t14, 2.5), fc, {}, rig).safety, CellSafety::Unsafe);
+  EXPECT_EQ(evaluateFootprint(tilted(t14, 2.5), fc, {}, half).safety, CellSafety::Unknown);
+}
+
 }  // namespace

@@ -15,6 +15,12 @@
 // needs the mono cue to vouch on that frame; the hold never lands by itself. With one cue alone
 // there is no hold (the paper's separate tests).
 //
+// Resolving: stereo Unknown only from depth noise (terrain::StereoVerdict::resolving) with every
+// other running cue vouching is UNKNOWN with FusedDecision::resolving: not LAND (the ground is not
+// vouched for) and not a stop either, since the noise falls as h^2 on the way down. Noise does not
+// persist, though: stereo resolving without a break for resolving_max_s is ABORT (a real slope or
+// step read at the noise's level, as a tree's edge or a heap of stones is from 6 m).
+//
 // The mono error that decides is, by default, the one over the landing footprint (plus a margin)
 // when the homography node knew where the footprint is, else the whole image's (the paper's).
 // The reason string starts with the cue that decided: "stereo: ...", "mono: ...", "stereo+mono: ok",
@@ -40,6 +46,7 @@ struct FusionConfig {
   double nonrigid_hold_s = 3.0;            ///< non-rigid surface on ground stereo vouches for: UNKNOWN at most this long, then ABORT (0 = ABORT at once)
   double nonrigid_clearing_s = 1.0;        ///< ... and from this far into the hold the error must have fallen (clearing), else ABORT
   double nonrigid_clearing_ratio = 0.85;   ///< ... to at most this fraction of its peak in the hold
+  double resolving_max_s = 1.0;            ///< stereo within its depth noise: UNKNOWN (resolving) at most this long without a break, then ABORT
 };
 
 /// Throws lz::InputError("fusion", "fusion.<key>", expected) for an out-of-range field.
@@ -58,6 +65,9 @@ struct FusionInput {
   double nonrigid_held_s = 0.0;
   /// The highest deciding mono error (decidingMonoError) over that run, before this frame (px; 0 = none).
   double nonrigid_peak_px = 0.0;
+  /// How long the stereo verdict has been resolving without a break before this frame (s; 0 = it
+  /// was not on the previous frame). The caller keeps it from StereoVerdict::resolving.
+  double resolving_held_s = 0.0;
 };
 
 struct FusedDecision {
@@ -66,6 +76,9 @@ struct FusedDecision {
   bool mono_nonrigid = false;  ///< the mono cue saw a non-rigid surface on this frame (held or not)
   double mono_error_px = std::numeric_limits<double>::quiet_NaN();  ///< the deciding mono error (decidingMonoError)
   bool hold = false;           ///< UNKNOWN because of the hold: the pipeline asks to wait, it bounds the wait itself
+  /// UNKNOWN only because the stereo cue is within its depth noise (StereoVerdict::resolving) and
+  /// every other running cue vouches: the ground is not yet vouched for, and descending resolves it.
+  bool resolving = false;
 };
 
 /// The mono error the rules use: the footprint region's filtered e when cfg.mono_region is

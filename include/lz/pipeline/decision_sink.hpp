@@ -30,6 +30,7 @@ struct DecisionRecord {
   Decision decision = Decision::Abort;
   std::string reason;
   bool hold = false;           ///< UNKNOWN from the fusion's non-rigid hold (wait; bounded by the pipeline)
+  bool resolving = false;      ///< UNKNOWN only from depth noise at this height: descend to resolve
   double latency_ms = 0;       ///< emit - capture
   double slope_deg = std::nan("");
   double roughness_m = std::nan("");

@@ -81,6 +81,7 @@ struct CueAlone {
   bool set = false;  ///< false when the graph does not run both cues
   Decision decision = Decision::Unknown;
   std::string reason;
+  bool resolving = false;  ///< UNKNOWN only from depth noise (FusedDecision::resolving)
 };
 
 /// decide -> sink
@@ -89,6 +90,7 @@ struct DecisionMsg {
   Decision decision = Decision::Unknown;
   std::string reason;
   bool hold = false;  ///< UNKNOWN from the fusion's non-rigid hold: wait (hover); the pipeline bounds the wait
+  bool resolving = false;  ///< UNKNOWN only from depth noise at this height (FusedDecision::resolving)
   double slope_deg = std::nan("");
   double roughness_m = std::nan("");
   double coverage = std::nan("");

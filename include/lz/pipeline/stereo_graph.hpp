@@ -123,11 +123,13 @@ class StereoGraph {
   std::unique_ptr<mono::HomographyCue> mono_cue_;  // used only by the serial homography node
   int mono_valid_run_ = 0;                          // homography node only
   // The non-rigid hold (fusion.nonrigid_hold_s): sensor time of the first frame of the current run of
-  // non-rigid mono results (-1 = none), and the newest frame that updated it. Decide node, under hold_mu_.
+  // non-rigid mono results (-1 = none), and the newest frame that updated it; likewise the resolving
+  // stereo verdicts. Decide node, under hold_mu_.
   std::mutex hold_mu_;
   int64_t nonrigid_since_ns_ = -1;
   double nonrigid_peak_px_ = 0.0;  // highest deciding mono error in that run
   int64_t hold_last_t_ns_ = std::numeric_limits<int64_t>::min();
+  int64_t resolving_since_ns_ = -1;  // when the current run of resolving stereo verdicts began (-1 = none)
   imu::MadgwickFilter madgwick_;
   imu::AttitudeBuffer attitude_;
   std::atomic<int> imu_queued_{0};

@@ -6,6 +6,10 @@
 // the wait itself with an ABORT) neither stops the descent nor counts as UNKNOWN. A real controller
 // would hover during a hold; the simulated descent goes on, so the images of a hold come from a
 // little lower than a hovering drone's.
+// A resolving UNKNOWN (DecisionRecord::resolving: the stereo cue is within its depth noise, which
+// falls as h^2) neither stops the descent nor counts as UNKNOWN: the drone descends on to resolve
+// it. It never lands by itself: a descent whose last resolving frame is not followed by a LAND
+// stops at its end, UNKNOWN.
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -33,6 +37,7 @@ struct TrialOutcome {
   int truth_safe_at_stop = -1;          ///< ground truth at the stop frame (or the last frame when landed)
   size_t frames = 0;                    ///< decisions looked at
   size_t hold_frames = 0;               ///< of which holds
+  size_t resolving_frames = 0;          ///< of which resolving (depth noise)
 };
 
 /// decisions: one descent's frame decisions in seq order (heartbeats, seq -1, stop it like an ABORT).

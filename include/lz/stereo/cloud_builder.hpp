@@ -34,4 +34,10 @@ class CloudBuilder {
 terrain::InView measurableView(const RectifiedGeometry& geom, const MatcherConfig& matcher,
                                const Eigen::Matrix3d& R_level_rect);
 
+/// The depth-noise model for a cloud's footprint (terrain::DepthNoise): the rig's f and f*B, the
+/// pass that matched the footprint (cloud.search_step_px, 1 when not recorded) and the matcher's
+/// window (block_size).
+terrain::DepthNoise depthNoise(const RectifiedGeometry& geom, const MatcherConfig& matcher,
+                               const terrain::PointCloud& cloud);
+
 }  // namespace lz::stereo

@@ -2,6 +2,16 @@
 // The land/abort verdict of the stereo cue: the cells whose centres lie within the footprint
 // (size_m square under the drone) decide. Any unsafe cell => Unsafe; otherwise any cell with too few
 // points, too low coverage or not seen up to its edges => Unknown; otherwise Safe.
+//
+// Depth noise (DepthNoise): a disparity measured to +-sigma_d px puts a point at depth h to
+// sigma_z = h^2 sigma_d / (f B), which adds to a cell's roughness in quadrature, and tilts its plane
+// by sigma_t = sigma_z sqrt(12) / (s sqrt(n)) per axis (n: the independent matching windows in the
+// cell of side s; disparities within one window are correlated). A cell over a limit by no more
+// than that noise explains (roughness^2 - sigma_z^2 <= limit^2; tan(slope) - 3 sigma_t <=
+// tan(limit), three standard errors, as a tilt is one noisy estimate while the RMS averages the
+// cell's points) is neither unsafe nor safe: Unknown, "within depth noise", and
+// StereoVerdict::resolving says so. The noise falls as h^2 (the tilt as h^3), so lower
+// down the cell resolves; a cell within the limits is Safe however high (noise only adds).
 #include <functional>
 #include <limits>
 #include <string>
@@ -26,6 +36,9 @@ struct FootprintConfig {
   /// unknown: the ground may lie beyond what the search can measure (a clamped disparity reads as a
   /// step or a tilt, never as the truth).
   double max_range_edge_share = 0.02;
+  /// The matcher's sub-pixel disparity noise (1 sigma, px): the roughness a flat cell shows at depth
+  /// h is h^2 * this / (f B). 0 = no noise model (any roughness above the limit is unsafe).
+  double disparity_noise_px = 0.25;
 };
 
 enum class CellSafety { Safe, Unsafe, Unknown };
@@ -38,6 +51,10 @@ struct StereoVerdict {
   /// without an expected count are skipped); NaN when no footprint cell has one.
   double min_coverage = 0;
   std::string reason;              ///< e.g. "slope 21.3 deg > 10", "coverage 0.05 < 0.3"
+  /// Unknown only because footprint cells are rougher than the limit by less than the depth noise
+  /// at their height: nothing else is wrong, and it resolves as the drone descends (the noise falls
+  /// as h^2), so a controller may descend on. False for every other verdict.
+  bool resolving = false;
   std::vector<CellSafety> cells;   ///< per grid cell (same order as GridResult::cells)
   std::vector<bool> in_footprint;  ///< per grid cell
 };
@@ -47,10 +64,21 @@ struct StereoVerdict {
 /// where it is in view: there a gap means something hides it; beyond the image it means nothing.
 using InView = std::function<bool(double x_m, double y_m, double z_m)>;
 
+/// What the matcher's disparity noise does to this frame's footprint (the caller knows the rig and
+/// the pass that matched it). fb_px_m <= 0: no noise model.
+struct DepthNoise {
+  double fb_px_m = 0;    ///< rectified focal length (px) times baseline (m)
+  double focal_px = 0;   ///< rectified focal length (px)
+  double step_px = 1;    ///< full-resolution px per matched px (a pass matched at 1/2: 2)
+  double window_px = 0;  ///< the matcher's window side, matched px (BM: block_size); 0 = one window per point
+};
+
 /// Footprint cells: those whose centres lie within +-size_m/2 of the point under the camera.
 /// Every grid cell is classified (for the overlay); only footprint cells decide the verdict.
-/// in_view empty: every point counts as in view.
-StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg, const InView& in_view = {});
+/// in_view empty: every point counts as in view. noise: the depth noise model (default: none, as
+/// cfg.disparity_noise_px = 0).
+StereoVerdict evaluateFootprint(const GridResult& grid, const FootprintConfig& cfg, const InView& in_view = {},
+                                const DepthNoise& noise = {});
 
 /// What limitToSearchRange did.
 struct RangeLimit {
