@@ -29,8 +29,8 @@ void validateFusionConfig(const FusionConfig& cfg) {
   if (!(cfg.mono_region_margin_m >= 0 && cfg.mono_region_margin_m <= 10)) {
     throw InputError("fusion", "fusion.mono_region_margin_m", "a margin in [0, 10] m");
   }
-  if (!(cfg.resolving_max_s >= 0 && cfg.resolving_max_s <= 60)) {
-    throw InputError("fusion", "fusion.resolving_max_s", "a time in [0, 60] s");
+  if (!(cfg.resolving_max_descent >= 0 && cfg.resolving_max_descent <= 1)) {
+    throw InputError("fusion", "fusion.resolving_max_descent", "a fraction of the height in [0, 1]");
   }
   if (!(cfg.nonrigid_hold_s >= 0 && cfg.nonrigid_hold_s <= 60)) {
     throw InputError("fusion", "fusion.nonrigid_hold_s", "a hold in [0, 60] s");
@@ -67,14 +67,17 @@ Say stereoSays(const FusionInput& in, const FusionConfig& cfg) {
   if (!in.attitude_ok) return {Say::NoVouch, in.attitude_why.empty() ? std::string("imu: no attitude") : in.attitude_why};
   if (in.stereo == nullptr) return {Say::NoVouch, "stereo: no result"};
   if (in.stereo->safety == terrain::CellSafety::Unknown) {
-    if (in.stereo->resolving && in.resolving_held_s >= cfg.resolving_max_s) {
-      // Noise comes and goes; a cell over its limit for this long is the ground's own shape.
+    const double from = in.resolving_from_height_m, now = in.stereo_height_m;
+    const double came_down_m = std::isfinite(from) && std::isfinite(now) ? from - now : 0.0;
+    if (in.stereo->resolving && from > 0 && came_down_m >= cfg.resolving_max_descent * from) {
+      // Noise changes with the view; a cell over its limit all the way down here is the ground's shape.
       std::string why = in.stereo->reason;
       const std::string hint = ": descend to resolve";
       if (why.size() >= hint.size() && why.compare(why.size() - hint.size(), hint.size(), hint) == 0) {
         why.resize(why.size() - hint.size());
       }
-      return {Say::Veto, fmt::format("stereo: {}, still after {:.1f} s: persistent, not noise", why, in.resolving_held_s)};
+      return {Say::Veto, fmt::format("stereo: {}, still after coming down {:.2f} m from {:.2f} m: persistent, not noise",
+                                     why, came_down_m, from)};
     }
     return {Say::NoVouch, "stereo: " + in.stereo->reason, in.stereo->resolving};
   }

@@ -189,8 +189,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.choice("mono_region", f.mono_region, {"footprint", "image"}, "homography error that decides: over the footprint or the whole image");
     c.field("mono_region_margin_m", f.mono_region_margin_m, 0, 10, "footprint region: margin around the footprint (m)");
     c.field("nonrigid_hold_s", f.nonrigid_hold_s, 0, 60, "non-rigid surface on ground stereo vouches for: UNKNOWN (hold) at most this long, then ABORT (0 = no hold)");
-    c.field("resolving_max_s", f.resolving_max_s, 0, 60,
-            "stereo within its depth noise (resolving): UNKNOWN at most this long without a break, then ABORT (noise does not persist)");
+    c.field("resolving_max_descent", f.resolving_max_descent, 0, 1,
+            "stereo within its depth noise (resolving) without a break while the height falls by this fraction of it => ABORT (noise changes with the view, the ground's shape does not)");
     c.field("nonrigid_clearing_s", f.nonrigid_clearing_s, 0, 60, "hold: from this far in, the error must be falling (clearing) or ABORT");
     c.field("nonrigid_clearing_ratio", f.nonrigid_clearing_ratio, 0.01, 1, "hold: clearing = error at most this fraction of its peak in the hold");
   });

@@ -32,7 +32,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
   BaselineResult out;
   int mono_valid = 0;
   double last_height_m = std::numeric_limits<double>::quiet_NaN();  // the previous frame's, as the graph's
-  int64_t resolving_since_ns = -1;  // the stereo verdicts' current resolving run, as the graph's decide node
+  double resolving_from_height_m = std::numeric_limits<double>::quiet_NaN();  // as the graph's decide node
   capture::SourceEvent ev;
   cv::Mat l, r;
   while (source.next(ev)) {
@@ -43,6 +43,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
       rectifier.rectify(*ev.left, *ev.right, l, r);
       fusion::FusionInput in;
       terrain::StereoVerdict verdict;
+      double height_now_m = std::numeric_limits<double>::quiet_NaN();  // this frame's stereo height
       if (stereo_on) {
         stereo::Disparity d = matcher->compute(l, r);
         stereo::setSearchRange(d, cfg.matcher.matcher);
@@ -58,6 +59,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
           const terrain::RangeLimit lim =
               terrain::limitToSearchRange(verdict, cells, pc, cfg.footprint, fb_px_m, last_height_m);
           last_height_m = std::isfinite(lim.implied_height_m) ? lim.implied_height_m : pc.footprint_median_height_m;
+          height_now_m = pc.footprint_median_height_m;
           in.stereo = &verdict;
         }
       }
@@ -68,12 +70,13 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
         in.mono = &h;
         in.mono_valid_frames = mono_valid;
       }
-      in.resolving_held_s = resolving_since_ns >= 0 ? nsToS(ev.t_sensor_ns - resolving_since_ns) : 0.0;
+      in.resolving_from_height_m = resolving_from_height_m;
+      in.stereo_height_m = height_now_m;
       const fusion::FusedDecision dec = fusion::fuse(in, cfg.fusion);
-      if (in.stereo != nullptr && !in.stereo->resolving) {
-        resolving_since_ns = -1;
-      } else if (in.stereo != nullptr && resolving_since_ns < 0) {
-        resolving_since_ns = ev.t_sensor_ns;
+      if (in.stereo != nullptr && !in.stereo->resolving && in.stereo->safety != terrain::CellSafety::Unsafe) {
+        resolving_from_height_m = std::numeric_limits<double>::quiet_NaN();
+      } else if (in.stereo != nullptr && !std::isfinite(resolving_from_height_m)) {
+        resolving_from_height_m = height_now_m;
       }
       ++out.frames;
       out.land += dec.decision == Decision::Land;

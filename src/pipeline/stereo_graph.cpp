@@ -431,6 +431,7 @@ void StereoGraph::build() {
         fin.mono = mo.result.get();
         fin.mono_valid_frames = mo.valid_run;
         fin.mono_error = mo.hdr.error;
+        fin.stereo_height_m = st.height_m;
         const int64_t t_frame = m.hdr.t_sensor_ns;
         {
           std::lock_guard<std::mutex> lock(hold_mu_);
@@ -438,9 +439,7 @@ void StereoGraph::build() {
                                     ? static_cast<double>(t_frame - nonrigid_since_ns_) * 1e-9
                                     : 0.0;
           fin.nonrigid_peak_px = nonrigid_since_ns_ >= 0 ? nonrigid_peak_px_ : 0.0;
-          fin.resolving_held_s = resolving_since_ns_ >= 0 && t_frame >= resolving_since_ns_
-                                     ? static_cast<double>(t_frame - resolving_since_ns_) * 1e-9
-                                     : 0.0;
+          fin.resolving_from_height_m = resolving_from_height_m_;
         }
         try {
           const fusion::FusedDecision d = fusion::fuse(fin, cfg_.fusion);
@@ -461,11 +460,13 @@ void StereoGraph::build() {
           std::lock_guard<std::mutex> lock(hold_mu_);
           if (t_frame >= hold_last_t_ns_) {  // frames may reach decide out of order; the newest rules
             hold_last_t_ns_ = t_frame;
-            // A frame without a verdict (a stage error) neither breaks the run nor extends it.
-            if (fin.stereo != nullptr && !fin.stereo->resolving) {
-              resolving_since_ns_ = -1;
-            } else if (fin.stereo != nullptr && resolving_since_ns_ < 0) {
-              resolving_since_ns_ = t_frame;
+            // A frame without a verdict (a stage error) neither breaks the run nor starts one, nor
+            // does an Unsafe one (the same ground over its limit, beyond the noise); a run starts at
+            // the first resolving frame with a height.
+            if (fin.stereo != nullptr && !fin.stereo->resolving && fin.stereo->safety != terrain::CellSafety::Unsafe) {
+              resolving_from_height_m_ = std::numeric_limits<double>::quiet_NaN();
+            } else if (fin.stereo != nullptr && !std::isfinite(resolving_from_height_m_)) {
+              resolving_from_height_m_ = st.height_m;
             }
             if (!d.mono_nonrigid) {
               nonrigid_since_ns_ = -1;

@@ -2,6 +2,8 @@
 // UNKNOWN, and only every running cue vouching lands. The reason names the cue that decided.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "lz/core/error.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 
@@ -307,20 +309,27 @@ TEST(FusionRules, StereoWithinItsDepthNoiseIsAResolvingUnknown) {
   EXPECT_FALSE(a.resolving);
   // Any other stereo UNKNOWN is not resolving.
   EXPECT_FALSE(fuse(input(&kUnknown, &ground)).resolving);
-  // Noise comes and goes: resolving without a break for resolving_max_s (1 s) is ABORT.
+  // Noise changes with the view: resolving without a break while the camera came down by 10% of
+  // its height is ABORT; hovering (no descent) or no height does not count.
   FusionInput held = input(&noise, &ground);
-  held.resolving_held_s = 0.9;
+  held.resolving_from_height_m = 6.0;
+  held.stereo_height_m = 5.5;
   EXPECT_EQ(fuse(held).decision, Decision::Unknown);
-  held.resolving_held_s = 1.0;
+  held.stereo_height_m = 6.0;
+  EXPECT_EQ(fuse(held).decision, Decision::Unknown) << "hovering";
+  held.stereo_height_m = 5.3;
   const auto persistent = fuse(held);
   EXPECT_EQ(persistent.decision, Decision::Abort);
   EXPECT_FALSE(persistent.resolving);
-  EXPECT_NE(persistent.reason.find("still after 1.0 s: persistent, not noise"), std::string::npos) << persistent.reason;
+  EXPECT_NE(persistent.reason.find("still after coming down 0.70 m from 6.00 m: persistent, not noise"), std::string::npos)
+      << persistent.reason;
   EXPECT_EQ(persistent.reason.find("descend to resolve"), std::string::npos) << persistent.reason;
   EXPECT_EQ(fuse(held, cues("stereo")).decision, Decision::Abort);
   FusionConfig patient;
-  patient.resolving_max_s = 2.0;
+  patient.resolving_max_descent = 0.2;
   EXPECT_EQ(fuse(held, patient).decision, Decision::Unknown);
+  held.stereo_height_m = std::nan("");
+  EXPECT_EQ(fuse(held).decision, Decision::Unknown) << "no height: no descent measured";
 }
 
 }  // namespace

@@ -50,13 +50,29 @@ void expectLand(const std::vector<std::string>& sets) {
   }
 }
 
+/// ABORT on every frame once the camera has come down fusion.resolving_max_descent from the top:
+/// above that, a slope read within the depth noise may be UNKNOWN (resolving), never LAND.
 void expectAbortEveryFrame(const std::vector<std::string>& sets) {
   const auto cfg = descent(sets);
   const auto run = lz::test::runPipeline(cfg);
   const Tally t = tally(run, cfg.sim.fps, Decision::Land);
   ASSERT_GT(t.frames, 50u);
   std::printf("ABORT on %zu of %zu frames (LAND %zu, UNKNOWN %zu)\n", t.abort, t.frames, t.land, t.unknown);
-  EXPECT_EQ(t.abort, t.frames) << "first LAND: " << t.first_bad;
+  EXPECT_EQ(t.land, 0u) << "first LAND: " << t.first_bad;
+  // 0.05 m for the stereo height's own error where the run began.
+  const double resolved_below_m = (1.0 - cfg.fusion.resolving_max_descent) * cfg.sim.trajectory.start_alt_m - 0.05;
+  size_t low = 0;
+  for (const auto& d : run.decisions) {
+    if (d.seq < static_cast<int64_t>(cfg.sim.fps)) continue;
+    if (d.decision == Decision::Unknown) {
+      EXPECT_TRUE(d.resolving) << "only a resolving UNKNOWN: " << lz::pipeline::toJsonLine(d);
+    }
+    if (d.truth.altitude_m < resolved_below_m) {
+      ++low;
+      EXPECT_EQ(d.decision, Decision::Abort) << "below " << resolved_below_m << " m: " << lz::pipeline::toJsonLine(d);
+    }
+  }
+  EXPECT_GT(low, t.frames * 3 / 4) << "most of the descent is below that";
   for (const auto& d : run.decisions) {
     ASSERT_EQ(d.truth.footprint_safe, 0) << "the simulator says this scene is unsafe";
     EXPECT_NE(d.decision, Decision::Land) << "not even during warm-up: " << lz::pipeline::toJsonLine(d);

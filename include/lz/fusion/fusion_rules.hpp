@@ -17,9 +17,10 @@
 //
 // Resolving: stereo Unknown only from depth noise (terrain::StereoVerdict::resolving) with every
 // other running cue vouching is UNKNOWN with FusedDecision::resolving: not LAND (the ground is not
-// vouched for) and not a stop either, since the noise falls as h^2 on the way down. Noise does not
-// persist, though: stereo resolving without a break for resolving_max_s is ABORT (a real slope or
-// step read at the noise's level, as a tree's edge or a heap of stones is from 6 m).
+// vouched for) and not a stop either, since the noise falls as h^2 on the way down. Noise changes
+// with the view, though, and the ground's shape does not: stereo resolving without a break while
+// the camera came down by resolving_max_descent of its height is ABORT (a real slope or step read at
+// the noise's level, as a tree's edge or a heap of stones is from 6 m). Hovering does not count.
 //
 // The mono error that decides is, by default, the one over the landing footprint (plus a margin)
 // when the homography node knew where the footprint is, else the whole image's (the paper's).
@@ -46,7 +47,7 @@ struct FusionConfig {
   double nonrigid_hold_s = 3.0;            ///< non-rigid surface on ground stereo vouches for: UNKNOWN at most this long, then ABORT (0 = ABORT at once)
   double nonrigid_clearing_s = 1.0;        ///< ... and from this far into the hold the error must have fallen (clearing), else ABORT
   double nonrigid_clearing_ratio = 0.85;   ///< ... to at most this fraction of its peak in the hold
-  double resolving_max_s = 1.0;            ///< stereo within its depth noise: UNKNOWN (resolving) at most this long without a break, then ABORT
+  double resolving_max_descent = 0.1;      ///< stereo within its depth noise: UNKNOWN (resolving) while the height falls by at most this fraction of it without a break, then ABORT
 };
 
 /// Throws lz::InputError("fusion", "fusion.<key>", expected) for an out-of-range field.
@@ -65,9 +66,10 @@ struct FusionInput {
   double nonrigid_held_s = 0.0;
   /// The highest deciding mono error (decidingMonoError) over that run, before this frame (px; 0 = none).
   double nonrigid_peak_px = 0.0;
-  /// How long the stereo verdict has been resolving without a break before this frame (s; 0 = it
-  /// was not on the previous frame). The caller keeps it from StereoVerdict::resolving.
-  double resolving_held_s = 0.0;
+  /// The stereo height (m) when the current run of resolving verdicts began, before this frame (NaN
+  /// = no run, or no height then). The caller keeps it from StereoVerdict::resolving.
+  double resolving_from_height_m = std::numeric_limits<double>::quiet_NaN();
+  double stereo_height_m = std::numeric_limits<double>::quiet_NaN();  ///< this frame's stereo height (m; NaN = none)
 };
 
 struct FusedDecision {

@@ -129,7 +129,7 @@ class StereoGraph {
   int64_t nonrigid_since_ns_ = -1;
   double nonrigid_peak_px_ = 0.0;  // highest deciding mono error in that run
   int64_t hold_last_t_ns_ = std::numeric_limits<int64_t>::min();
-  int64_t resolving_since_ns_ = -1;  // when the current run of resolving stereo verdicts began (-1 = none)
+  double resolving_from_height_m_ = std::numeric_limits<double>::quiet_NaN();  // the stereo height when the current run of resolving verdicts began (NaN = none)
   imu::MadgwickFilter madgwick_;
   imu::AttitudeBuffer attitude_;
   std::atomic<int> imu_queued_{0};
