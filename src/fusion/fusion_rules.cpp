@@ -148,4 +148,10 @@ FusedDecision fuse(const FusionInput& in, const FusionConfig& cfg) {
   return {Decision::Land, cfg.cues + ": ok", nonrigid, e_mono, false};
 }
 
+double nextResolvingFrom(double from_height_m, const terrain::StereoVerdict* v, double height_m) {
+  if (v == nullptr || v->safety == terrain::CellSafety::Unsafe) return from_height_m;
+  if (!v->resolving) return std::numeric_limits<double>::quiet_NaN();
+  return std::isfinite(from_height_m) ? from_height_m : height_m;
+}
+
 }  // namespace lz::fusion

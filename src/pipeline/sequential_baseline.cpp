@@ -73,11 +73,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
       in.resolving_from_height_m = resolving_from_height_m;
       in.stereo_height_m = height_now_m;
       const fusion::FusedDecision dec = fusion::fuse(in, cfg.fusion);
-      if (in.stereo != nullptr && !in.stereo->resolving && in.stereo->safety != terrain::CellSafety::Unsafe) {
-        resolving_from_height_m = std::numeric_limits<double>::quiet_NaN();
-      } else if (in.stereo != nullptr && !std::isfinite(resolving_from_height_m)) {
-        resolving_from_height_m = height_now_m;
-      }
+      resolving_from_height_m = fusion::nextResolvingFrom(resolving_from_height_m, in.stereo, height_now_m);
       ++out.frames;
       out.land += dec.decision == Decision::Land;
       out.abort += dec.decision == Decision::Abort;

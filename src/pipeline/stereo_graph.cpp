@@ -460,14 +460,7 @@ void StereoGraph::build() {
           std::lock_guard<std::mutex> lock(hold_mu_);
           if (t_frame >= hold_last_t_ns_) {  // frames may reach decide out of order; the newest rules
             hold_last_t_ns_ = t_frame;
-            // A frame without a verdict (a stage error) neither breaks the run nor starts one, nor
-            // does an Unsafe one (the same ground over its limit, beyond the noise); a run starts at
-            // the first resolving frame with a height.
-            if (fin.stereo != nullptr && !fin.stereo->resolving && fin.stereo->safety != terrain::CellSafety::Unsafe) {
-              resolving_from_height_m_ = std::numeric_limits<double>::quiet_NaN();
-            } else if (fin.stereo != nullptr && !std::isfinite(resolving_from_height_m_)) {
-              resolving_from_height_m_ = st.height_m;
-            }
+            resolving_from_height_m_ = fusion::nextResolvingFrom(resolving_from_height_m_, fin.stereo, st.height_m);
             if (!d.mono_nonrigid) {
               nonrigid_since_ns_ = -1;
               nonrigid_peak_px_ = 0.0;

@@ -332,4 +332,16 @@ TEST(FusionRules, StereoWithinItsDepthNoiseIsAResolvingUnknown) {
   EXPECT_EQ(fuse(held).decision, Decision::Unknown) << "no height: no descent measured";
 }
 
+TEST(FusionRules, AResolvingRunStartsAtItsFirstHeightAndEndsOnGroundThatIsNotOverItsLimit) {
+  using lz::fusion::nextResolvingFrom;
+  StereoVerdict res = verdict(CellSafety::Unknown, "within depth noise");
+  res.resolving = true;
+  EXPECT_DOUBLE_EQ(nextResolvingFrom(NAN, &res, 6.0), 6.0);
+  EXPECT_DOUBLE_EQ(nextResolvingFrom(6.0, &res, 5.8), 6.0) << "the run keeps its start";
+  EXPECT_DOUBLE_EQ(nextResolvingFrom(6.0, &kUnsafe, 5.8), 6.0) << "over its limit beyond the noise: the same run";
+  EXPECT_DOUBLE_EQ(nextResolvingFrom(6.0, nullptr, 5.8), 6.0) << "no verdict: nothing changes";
+  EXPECT_TRUE(std::isnan(nextResolvingFrom(6.0, &kSafe, 5.8)));
+  EXPECT_TRUE(std::isnan(nextResolvingFrom(6.0, &kUnknown, 5.8)));
+}
+
 }  // namespace

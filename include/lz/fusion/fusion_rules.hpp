@@ -88,6 +88,12 @@ struct FusedDecision {
 /// region_used says which (may be null).
 double decidingMonoError(const mono::HomographyResult& r, const FusionConfig& cfg, bool* region_used = nullptr);
 
+/// The next FusionInput::resolving_from_height_m after a frame with verdict v (null = none, a stage
+/// error) and stereo height height_m: a resolving verdict starts a run at its height unless one is
+/// on; a verdict neither resolving nor Unsafe ends it (NaN); no verdict, or an Unsafe one (the same
+/// ground over its limit, beyond the noise), changes nothing.
+double nextResolvingFrom(double from_height_m, const terrain::StereoVerdict* v, double height_m);
+
 /// Pure function of its inputs; cfg.cues says which of them must vouch.
 FusedDecision fuse(const FusionInput& in, const FusionConfig& cfg = {});
 
