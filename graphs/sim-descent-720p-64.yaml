@@ -2,11 +2,11 @@
 # earlier lz-profile figures (perf/README.md). 64 disparities reach f*B/64 = 1.31 m, so this
 # descent ends at 1.5 m; below 1.31 m the footprint is UNKNOWN, naming the range.
 source:
-  type: sim
+  type: sim               # the simulated ZED-like 1280x720 rig (f = 700 px, B = 0.12 m), the benchmark's frames
 sim:
   fps: 30                 # the rig's camera rate
   trajectory:
-    start_alt_m: 6.0
+    start_alt_m: 6.0      # the built-in graph's top of descent: the same frames down to 1.5 m
     end_alt_m: 1.5        # the last height the 64-disparity range sees with margin
 matcher:
   num_disparities: 64     # the search the earlier figures were measured with
@@ -19,7 +19,7 @@ mono:
   outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere
   region_max_points: 160  # the footprint's grid thinned to every k-th point past 160: its cost stops growing
 runtime:
-  threads: 2
+  threads: 2              # the companion computer's two cores
   max_in_flight: 2        # the next frame's rectify and homography fill the cores while this one's match ends
   pin_threads: true       # worker slot i on CPU i: the scheduler cannot queue both workers on one core
-  decision_deadline_ms: 150
+  decision_deadline_ms: 150  # 4.5 frame periods at 30 Hz: the drone sinks 7.5 cm at 0.5 m/s before a late frame ABORTs

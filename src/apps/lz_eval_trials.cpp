@@ -37,6 +37,7 @@ struct TrialsOptions {
   bool robustness = false;
   int robustness_trials = 0;  // 0 = --trials
   int unknown_hold_frames = pipeline::TrialRules{}.unknown_hold_frames;
+  std::string compare = "none";
   std::string command_line;
 };
 
@@ -67,6 +68,7 @@ int runTrials(const TrialsOptions& o) {
   c.deterministic = o.deterministic;
   c.jobs = o.jobs > 0 ? o.jobs : o.deterministic ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
   c.rules.unknown_hold_frames = o.unknown_hold_frames;
+  c.compare = o.compare == "none" ? std::string() : o.compare;
   // The graph's runtime.opencv_parallel, as lz-pipeline and lz-profile: installed before any OpenCV
   // call and before the campaign's threads start (setParallelForBackend is not thread-safe).
   const pipeline::GraphConfig graph = pipeline::loadGraphConfigOrBuiltIn(o.graph, o.sets);
@@ -83,9 +85,13 @@ int runTrials(const TrialsOptions& o) {
                                std::string(width - filled, '.'), done, total, row.name, run.seed)
                 << (done == total ? "\n" : "") << std::flush;
     } else {
-      std::cerr << fmt::format("lz-eval trials: {}/{} {} seed {}: expect {}; fused {}, stereo {}, mono {} ({:.1f} s)\n",
+      const std::string agree =
+          run.agreement.frames > 0
+              ? fmt::format("; compared: {} of {} the same", run.agreement.same, run.agreement.frames)
+              : std::string();
+      std::cerr << fmt::format("lz-eval trials: {}/{} {} seed {}: expect {}; fused {}, stereo {}, mono {}{} ({:.1f} s)\n",
                                done, total, row.name, run.seed, run.expect_land ? "land" : "stop",
-                               describe(run.outcomes[0]), describe(run.outcomes[1]), describe(run.outcomes[2]),
+                               describe(run.outcomes[0]), describe(run.outcomes[1]), describe(run.outcomes[2]), agree,
                                run.wall_s);
     }
   };
@@ -96,6 +102,7 @@ int runTrials(const TrialsOptions& o) {
       pipeline::CampaignOptions vc = c;
       vc.sets.insert(vc.sets.end(), v.sets.begin(), v.sets.end());
       vc.snapshots = false;
+      vc.compare.clear();  // the agreement is the main campaign's
       if (o.robustness_trials > 0) vc.trials = o.robustness_trials;
       std::cerr << "lz-eval trials: robustness: " << v.name << " (" << fmt::format("{}", fmt::join(v.sets, " ")) << ")\n";
       const pipeline::CampaignResult vr = pipeline::runCampaign(vc, progress);
@@ -134,6 +141,14 @@ int runTrials(const TrialsOptions& o) {
                            false_lands[0], false_lands[1], false_lands[2], r.runs.size(), r.wall_s,
                            r.deterministic ? "deterministic" : "live", r.start_alt_m, r.end_alt_m, r.fps, deadline, dropped,
                            o.out_dir);
+  if (!r.compare_name.empty()) {
+    pipeline::Agreement g;
+    for (const auto& run : r.runs) g += run.agreement;
+    std::cout << fmt::format("compared with {}: {} of {} decisions the same ({:.1f} %); of the {} that differ, the truth "
+                             "says this graph was right on {}, the compared one on {} ({} without truth)\n",
+                             r.compare_name, g.same, g.frames, 100.0 * g.sameShare(), g.differ, g.a_right, g.b_right,
+                             g.unscored);
+  }
   const std::vector<std::string> failed = pipeline::summarise(r, {}).failed_rows;
   if (!failed.empty()) std::cout << fmt::format("fused: failed rows: {}\n", fmt::join(failed, ", "));
   for (const auto& v : r.robustness) {
@@ -171,6 +186,10 @@ EvalRun addTrialsCommand(CLI::App& app) {
   cmd->add_option("--robustness-trials", o->robustness_trials, "trials per row in each variation (0 = --trials)")
       ->capture_default_str();
   cmd->add_option("--jobs,-j", o->jobs, "descents run in parallel: --deterministic only (0 = the available cores); live runs one")
+      ->capture_default_str();
+  cmd->add_option("--compare", o->compare,
+                  "after each descent, a second graph decides the same frames one at a time: 'paper' (graphs/paper.yaml), "
+                  "a graph file, or 'none'; the report's agreement section")
       ->capture_default_str();
   cmd->add_option("--unknown-frames", o->unknown_hold_frames, "UNKNOWN decisions in a row that stop a descent")
       ->capture_default_str();

@@ -36,6 +36,7 @@
 #include "lz/core/error.hpp"
 #include "lz/core/time.hpp"
 #include "lz/pipeline/critical_path.hpp"
+#include "lz/pipeline/graph_comparison.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/heap_policy.hpp"
 #include "lz/pipeline/machine_load.hpp"
@@ -110,38 +111,6 @@ Pass runPass(const lz::pipeline::GraphConfig& cfg, lz::pipeline::PipelineRunner&
 }
 
 double meanMs(const LatencyMonitor& m, Stage s) { return m.stage(s).count > 0 ? m.stage(s).mean_ms : 0.0; }
-
-/// Two graphs' decisions on the same frames (matched by seq): how many agree, and where they
-/// differ, which one the simulator's truth says was right (LAND is right on a safe, textured
-/// footprint; anything else is right elsewhere; frames without truth are not scored).
-struct Agreement {
-  size_t frames = 0, same = 0, differ = 0, a_right = 0, b_right = 0, unscored = 0;
-};
-
-Agreement compareDecisions(const std::vector<lz::pipeline::DecisionRecord>& a,
-                           const std::vector<lz::pipeline::DecisionRecord>& b) {
-  Agreement g;
-  size_t j = 0;
-  for (const auto& x : a) {
-    while (j < b.size() && b[j].seq < x.seq) ++j;
-    if (j >= b.size() || b[j].seq != x.seq) continue;
-    const auto& y = b[j];
-    ++g.frames;
-    if (x.decision == y.decision) {
-      ++g.same;
-      continue;
-    }
-    ++g.differ;
-    if (x.truth.footprint_safe < 0) {
-      ++g.unscored;
-      continue;
-    }
-    const bool land_right = x.truth.footprint_safe == 1 && x.truth.textured != 0;
-    g.a_right += (x.decision == lz::Decision::Land) == land_right;
-    g.b_right += (y.decision == lz::Decision::Land) == land_right;
-  }
-  return g;
-}
 
 }  // namespace
 
@@ -272,26 +241,7 @@ int main(int argc, char** argv) {
     std::vector<lz::pipeline::DecisionRecord> cmp_records;
     std::string cmp_name;
     if (compare != "none") {
-      lz::pipeline::GraphConfig c = compare == "paper" ? lz::pipeline::parseGraphConfig("{}", "(paper: every key at its default)")
-                                                       : lz::pipeline::loadGraphConfig(compare);
-      cmp_name = compare == "paper" ? "the paper's configuration (every key at its default, graphs/paper.yaml)" : compare;
-      if (c.source.type != cfg.source.type) {
-        throw lz::InputError(compare == "paper" ? "--compare" : compare, "source.type",
-                             fmt::format("the profiled graph's source ({}) to compare on the same frames, got '{}'",
-                                         cfg.source.type, c.source.type));
-      }
-      c.source = alone_lat_cfg.source;
-      c.sim = alone_lat_cfg.sim;
-      c.calibration = alone_lat_cfg.calibration;
-      c.runtime.deterministic = true;
-      c.runtime.threads = alone_lat_cfg.runtime.threads;
-      c.runtime.warm_up = "always";
-      c.runtime.stats_period_ms = 0;
-      c.outputs = alone_lat_cfg.outputs;
-      c.fusion.cues = cfg.fusion.cues;
-      c.mavlink = alone_lat_cfg.mavlink;
-      c.faults = alone_lat_cfg.faults;
-      lz::pipeline::finalizeGraphConfig(c);
+      const lz::pipeline::GraphConfig c = lz::pipeline::comparisonConfig(alone_lat_cfg, compare, &cmp_name);
       std::cerr << "lz-profile: comparison pass (" << frames << " frames, " << cmp_name << ", one frame at a time)..."
                 << std::endl;
       lz::pipeline::PipelineRunner cmp(c);
@@ -351,7 +301,7 @@ int main(int argc, char** argv) {
       std::cout << fmt::format("compared with {}: {:.2f} frames/s one frame at a time ({:.2f} ms CPU per frame); this "
                                "graph {:.2f} frames/s ({:.2f} ms): speed-up {:.2f}x\n",
                                cmp_name, cmp_hz, cmp_cpu_ms, alone_hz, alone_cpu_ms, cmp_hz > 0 ? alone_hz / cmp_hz : 0.0);
-      const Agreement g = compareDecisions(alone_records, cmp_records);
+      const lz::pipeline::Agreement g = lz::pipeline::compareDecisions(alone_records, cmp_records);
       std::cout << fmt::format("decisions on the same frames: {} of {} the same ({:.1f} %); of the {} that differ, "
                                "the truth says this graph was right on {}, the compared one on {} ({} without truth)\n",
                                g.same, g.frames, g.frames > 0 ? 100.0 * static_cast<double>(g.same) / g.frames : 0.0,

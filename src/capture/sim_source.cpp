@@ -33,6 +33,12 @@ void SimSource::ensureRendered(size_t i) {
                      std::make_shared<const cv::Mat>(std::move(f.right)), f.truth};
 }
 
+void SimSource::rewind() {
+  next_frame_ = 0;
+  next_imu_ = 0;
+  stop_.store(false);
+}
+
 bool SimSource::next(SourceEvent& ev) {
   const auto& imu = sim_.imu();
   const bool have_frame = next_frame_ < frames_.size();

@@ -230,21 +230,42 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
   {
     auto src = makeSource(cfg);
     auto* sim_src = dynamic_cast<capture::SimSource*>(src.get());
-    PipelineRunner runner(cfg);
-    runner.run(*src, [&](const DecisionRecord& d) {
-      decisions.push_back(d);
-      if (snapshot || !sim_src) return;
-      const bool all_stopped = std::all_of(campaignModes().begin(), campaignModes().end(), [&](TrialMode m) {
-        return !evaluateTrial(decisions, rulesFor(m)).landed;
-      });
-      if (all_stopped) src->requestStop();
-    }, nullptr);
-    t.deadline_aborts = runner.monitor().deadline_aborts.load();
-    t.dropped = runner.monitor().frames_dropped.load();
+    {
+      PipelineRunner runner(cfg);
+      runner.run(*src, [&](const DecisionRecord& d) {
+        decisions.push_back(d);
+        if (snapshot || !sim_src) return;
+        const bool all_stopped = std::all_of(campaignModes().begin(), campaignModes().end(), [&](TrialMode m) {
+          return !evaluateTrial(decisions, rulesFor(m)).landed;
+        });
+        if (all_stopped) src->requestStop();
+      }, nullptr);
+      t.deadline_aborts = runner.monitor().deadline_aborts.load();
+      t.dropped = runner.monitor().frames_dropped.load();
+    }
     // Success is judged against the truth where the descent would have touched down.
     if (sim_src && sim_src->frameCount() > 0) {
       truth_last = sim_src->simulator().frameTruth(sim_src->frameCount() - 1);
       have_truth_last = true;
+    }
+    // The compared graph on the same frames (rendered once), up to the last one this descent decided.
+    if (!o.compare.empty() && sim_src) {
+      int64_t last_seq = -1;
+      for (const auto& d : decisions) last_seq = std::max(last_seq, d.seq);
+      if (last_seq >= 0) {
+        const GraphConfig c = comparisonConfig(cfg, o.compare);
+        sim_src->rewind();
+        std::vector<DecisionRecord> compared;
+        const auto c0 = std::chrono::steady_clock::now();
+        PipelineRunner runner(c);
+        runner.run(*src, [&](const DecisionRecord& d) {
+          if (d.seq < 0) return;
+          compared.push_back(d);
+          if (d.seq >= last_seq) src->requestStop();
+        }, nullptr);
+        t.compare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+        t.agreement = compareDecisions(decisions, compared);
+      }
     }
   }
   for (const TrialMode m : campaignModes()) t.outcomes.push_back(evaluateTrial(decisions, rulesFor(m)));
@@ -306,6 +327,7 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
   r.mono_max_error_px = base.fusion.mono_max_error_px;
   r.max_slope_deg = base.footprint.max_slope_deg;
   r.unknown_hold_frames = o.rules.unknown_hold_frames;
+  if (!o.compare.empty()) (void)comparisonConfig(base, o.compare, &r.compare_name);  // a bad file fails here
 
   const size_t total = o.rows.size() * static_cast<size_t>(o.trials);
   r.runs.resize(total);
@@ -464,6 +486,33 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
     md << fmt::format("| {} | {} | {} | {} | {} |\n", r.rows[i].surface, n, decisions, deadline, dropped);
   }
   md << "\n";
+
+  if (!r.compare_name.empty()) {
+    md << "## Agreement with " << mdEscape(r.compare_name) << "\n\n"
+       << "After each descent, the compared graph decided the same frames one at a time (deterministic, unpaced), "
+          "up to the last frame the descent decided; the fused decisions are compared frame by frame. Where they "
+          "differ, the simulator's truth at that frame judges: LAND is right on a safe, textured footprint, ABORT or "
+          "UNKNOWN elsewhere (both are right when ABORT meets UNKNOWN there).\n\n"
+       << "| Surface | Frames | Same | Agreement | Differ | This graph right | Compared right | Without truth | "
+          "Compared wall time (s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    Agreement all;
+    double all_s = 0;
+    for (size_t i = 0; i < r.rows.size(); ++i) {
+      Agreement g;
+      double secs = 0;
+      for (const auto& run : r.runs) {
+        if (run.row != i) continue;
+        g += run.agreement;
+        secs += run.compare_s;
+      }
+      all += g;
+      all_s += secs;
+      md << fmt::format("| {} | {} | {} | {:.1f}% | {} | {} | {} | {} | {:.1f} |\n", r.rows[i].surface, g.frames, g.same,
+                        100.0 * g.sameShare(), g.differ, g.a_right, g.b_right, g.unscored, secs);
+    }
+    md << fmt::format("| **All** | {} | {} | **{:.1f}%** | {} | {} | {} | {} | {:.1f} |\n\n", all.frames, all.same,
+                      100.0 * all.sameShare(), all.differ, all.a_right, all.b_right, all.unscored, all_s);
+  }
 
   if (!r.robustness.empty()) {
     md << "## Robustness\n\n"

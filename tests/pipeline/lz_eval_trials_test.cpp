@@ -164,6 +164,44 @@ TEST(LzEvalTrials, RobustnessSectionRunsEveryVariation) {
   }
 }
 
+// --compare runs a second graph on each descent's own frames (the source rewound). The built-in
+// graph against its own file decides every frame the same; against the paper's configuration the
+// section counts the same frames, and every difference is scored or named as without truth.
+TEST(LzEvalTrials, CompareDecidesTheSameFramesAgain) {
+  TempDir tmp("lz_eval_trials_compare");
+  const auto self = tmp.path / "self", paper = tmp.path / "paper";
+  std::string out;
+  ASSERT_EQ(runCommand(binary("lz-eval") + " trials --deterministic --rows ground,box --trials 1 --jobs 2 --out " +
+                           self.string() + kSmokeSets + " --compare " + LZ_SOURCE_DIR + "/graphs/sim-descent.yaml",
+                       out),
+            0)
+      << out;
+  std::smatch m;
+  const std::regex summary("compared with [^:]*: ([0-9]+) of ([0-9]+) decisions the same");
+  ASSERT_TRUE(std::regex_search(out, m, summary)) << out;
+  EXPECT_GE(std::stoi(m[2]), 10) << "both descents' frames\n" << out;
+  EXPECT_EQ(m[1], m[2]) << "the same graph on the same frames\n" << out;
+  const std::string md = readFile(self / "report.md");
+  EXPECT_NE(md.find("## Agreement with "), std::string::npos) << md;
+  EXPECT_NE(md.find("--compare"), std::string::npos) << "the command line names it\n" << md;
+
+  ASSERT_EQ(runCommand(binary("lz-eval") + " trials --deterministic --rows ground,box --trials 1 --jobs 2 --out " +
+                           paper.string() + kSmokeSets + " --compare paper",
+                       out),
+            0)
+      << out;
+  const std::regex full("compared with the paper's configuration[^:]*: ([0-9]+) of ([0-9]+) decisions the same "
+                        "\\(([0-9.]+) %\\); of the ([0-9]+) that differ, the truth says this graph was right on ([0-9]+), "
+                        "the compared one on ([0-9]+) \\(([0-9]+) without truth\\)");
+  ASSERT_TRUE(std::regex_search(out, m, full)) << out;
+  const int same = std::stoi(m[1]), frames = std::stoi(m[2]), differ = std::stoi(m[4]);
+  EXPECT_GE(frames, 10) << out;
+  EXPECT_EQ(same + differ, frames) << out;
+  EXPECT_LE(std::stoi(m[7]), differ) << out;
+  EXPECT_GE(std::stoi(m[5]) + std::stoi(m[6]) + std::stoi(m[7]), differ) << "each difference judged or named unscored\n" << out;
+  EXPECT_NE(readFile(paper / "report.md").find("## Agreement with the paper's configuration"), std::string::npos);
+}
+
 TEST(LzEvalTrials, BadInputExitsTwoNamingTheOption) {
   std::string out;
   EXPECT_EQ(runCommand(binary("lz-eval") + " trials --rows ground,nope --trials 1 --out /tmp/lz_never", out), 2) << out;
@@ -207,6 +245,37 @@ TEST(LzEvalTrialsLib, RowsCoverBothTablesWithUniqueNames) {
   } catch (const lz::InputError& e) {
     EXPECT_EQ(e.field(), "--rows");
   }
+}
+
+// compareDecisions on hand-made records: matched by seq (heartbeats and frames one side lacks are
+// left out), and each difference judged by the first record's truth.
+TEST(LzEvalTrialsLib, AgreementMatchesBySeqAndJudgesByTruth) {
+  using lz::Decision;
+  auto rec = [](int64_t seq, Decision d, int safe, int textured = 1) {
+    lz::pipeline::DecisionRecord r;
+    r.seq = seq;
+    r.decision = d;
+    r.truth.footprint_safe = safe;
+    r.truth.textured = textured;
+    return r;
+  };
+  const std::vector<lz::pipeline::DecisionRecord> a = {
+      rec(-1, Decision::Abort, -1), rec(0, Decision::Land, 1), rec(1, Decision::Land, 1), rec(2, Decision::Abort, 0),
+      rec(3, Decision::Land, 0), rec(4, Decision::Unknown, 1, 0), rec(5, Decision::Abort, -1), rec(7, Decision::Land, 1)};
+  const std::vector<lz::pipeline::DecisionRecord> b = {
+      rec(0, Decision::Land, 1), rec(1, Decision::Abort, 1), rec(2, Decision::Unknown, 0), rec(3, Decision::Abort, 0),
+      rec(4, Decision::Land, 1, 0), rec(5, Decision::Land, -1), rec(6, Decision::Land, 1)};
+  const lz::pipeline::Agreement g = lz::pipeline::compareDecisions(a, b);
+  EXPECT_EQ(g.frames, 6u);    // seq 0..5; -1 is a heartbeat, 6 and 7 are on one side only
+  EXPECT_EQ(g.same, 1u);      // seq 0
+  EXPECT_EQ(g.differ, 5u);
+  EXPECT_EQ(g.unscored, 1u);  // seq 5
+  EXPECT_EQ(g.a_right, 3u);   // seq 1 (LAND on safe), 2 (ABORT vs UNKNOWN on unsafe: both), 4 (textureless)
+  EXPECT_EQ(g.b_right, 2u);   // seq 2, 3
+  lz::pipeline::Agreement sum = g;
+  sum += g;
+  EXPECT_EQ(sum.frames, 12u);
+  EXPECT_DOUBLE_EQ(sum.sameShare(), 1.0 / 6.0);
 }
 
 TEST(LzEvalTrialsLib, SuccessAndFalseLandFromTruth) {

@@ -19,6 +19,10 @@ class SimSource : public Source {
   bool next(SourceEvent& ev) override;
   /// Thread-safe: next() returns false from its next call on.
   void requestStop() override { stop_.store(true); }
+  /// Back to the first frame and IMU sample, stop cleared: the same descent again, for a second
+  /// graph on the same frames (rendered-ahead frames are kept; others are rendered again, the same).
+  /// Not while a run reads from this source.
+  void rewind();
   const StereoCalibration& calibration() const override { return sim_.calibration(); }
   size_t frameCount() const override { return frames_.size(); }
   std::string describe() const override;

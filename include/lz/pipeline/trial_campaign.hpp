@@ -23,6 +23,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "lz/pipeline/graph_comparison.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/trial.hpp"
 
@@ -60,6 +61,10 @@ struct CampaignOptions {
   /// false (live): real time at the graph's camera rate, deadlines on, its own descent, jobs must be
   /// 1; true: one frame at a time, no deadlines, campaignDescentSets()' descent (bit-exact).
   bool deterministic = false;
+  /// "" = none; "paper" (graphs/paper.yaml) or a graph file: after each descent, that graph decides
+  /// the same frames one at a time (comparisonConfig()), up to the last frame the descent decided,
+  /// and the report says how often the two agree and, where they differ, which the truth favours.
+  std::string compare;
 };
 
 /// The descent settings a deterministic campaign applies before the user's --set (a 2 m -> 1 m
@@ -89,6 +94,8 @@ struct TrialRun {
   size_t frames_run = 0;                ///< decisions made (fewer than the descent's frames when every mode stopped early)
   uint64_t deadline_aborts = 0;         ///< live: ABORT "deadline" decisions (a frame not decided in time)
   uint64_t dropped = 0;                 ///< live: frames superseded before they entered the graph
+  Agreement agreement;                  ///< the fused decisions (a) against the compared graph's (b); empty without --compare
+  double compare_s = 0;                 ///< the compared graph's wall time on this descent's frames
   cv::Mat snapshot;                     ///< overlay at or just before the fused stop (first trial of a row; empty = none)
   int64_t snapshot_seq = -1;
   bool success(size_t mode) const { return outcomes.at(mode).landed == expect_land; }
@@ -134,6 +141,7 @@ struct CampaignResult {
   double mono_max_error_px = 0, max_slope_deg = 0;  ///< the thresholds drawn on the plots
   int unknown_hold_frames = 0;
   std::vector<VariationSummary> robustness;  ///< the robustness section (empty: not run)
+  std::string compare_name;     ///< the compared graph (CampaignOptions::compare described; "" = none)
 };
 
 /// Summarises a campaign (the fused mode) as one variation's row.
