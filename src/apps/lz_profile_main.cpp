@@ -312,6 +312,13 @@ int main(int argc, char** argv) {
                              bound_hz > 0 ? throughput / bound_hz : 0.0, critical_ms > 0 ? e.p99_ms / critical_ms : 0.0,
                              critical_ms > 0 ? e.p50_ms / critical_ms : 0.0, fp.p99_ms > 0 ? e.p99_ms / fp.p99_ms : 0.0,
                              fp.p50_ms > 0 ? e.p50_ms / fp.p50_ms : 0.0);
+    // Where the live pass's shortfall from the bound went: more CPU per decision than the stages'
+    // own (sharing cores and memory, splitting loops, dropped frames), or cores left idle.
+    const double live_cpu_ms = p.decisions > 0 ? 1000.0 * p.cpu_s / static_cast<double>(p.decisions) : 0.0;
+    std::cout << fmt::format("live CPU: {:.2f} ms per decision against {:.2f} one thread ({:.2f}x); the {} cores busy "
+                             "{:.0f} % of the live pass\n",
+                             live_cpu_ms, cpu_per_frame_ms, cpu_per_frame_ms > 0 ? live_cpu_ms / cpu_per_frame_ms : 0.0,
+                             cores, p.elapsed_s > 0 ? 100.0 * p.cpu_s / (p.elapsed_s * cores) : 0.0);
     // What other processes took of the machine while each pass ran: a neighbour's load shows up
     // in a pass's figures, not as a failure.
     const std::pair<const char*, const Pass*> passes[] = {{"alone", &alone_pass},

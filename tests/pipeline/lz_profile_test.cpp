@@ -6,6 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <thread>
 #include <set>
 #include <string>
 
@@ -79,6 +80,18 @@ TEST(LzProfile, ReportsLimitsAndWritesATrace) {
     EXPECT_GT(figure(out, "advised \\(THP [a-z]+\\), ([0-9]+) MB in huge pages"), 0.0) << out;
   }
   EXPECT_NEAR(reached, throughput / bound, 0.02) << out;
+  // The live pass's CPU per decision, against the bound's: the ratio is the two figures', the busy
+  // share a share.
+  const double live_cpu = figure(out, "live CPU: ([0-9.]+) ms per decision");
+  const double live_ratio = figure(out, "live CPU: [0-9.]+ ms per decision against [0-9.]+ one thread \\(([0-9.]+)x\\)");
+  const double bound_cpu = figure(out, "live CPU: [0-9.]+ ms per decision against ([0-9.]+) one thread");
+  const double busy = figure(out, "cores busy ([0-9.]+) % of the live pass");
+  EXPECT_GT(live_cpu, 0.0) << out;
+  EXPECT_NEAR(live_ratio, live_cpu / bound_cpu, 0.01 + 0.01 * live_ratio) << out;
+  EXPECT_GT(busy, 0.0) << out;
+  // At most the machine (the arena may be smaller than it: the source's thread counts too).
+  const double arena = figure(out, "the ([0-9]+) cores busy");
+  EXPECT_LE(busy, 100.0 * std::max<double>(arena, std::thread::hardware_concurrency()) / arena + 1.0) << out;
   // The critical path is at most the sum of all stages' latencies. (The bound's CPU per frame, the
   // process's CPU with OpenCV on one thread, is not compared with latencies: on a loaded machine a
   // stage waits for a core and its latency exceeds the CPU it uses.)
