@@ -10,7 +10,8 @@ calibration:
   path: ""                # the folder's own stereo_calibration.yaml: lz-sim writes its rig's exact one
 matcher:
   type: bm                # OpenCV block matching: the matcher 2 cores run fastest
-  num_disparities: 96     # reaches f*B/96 = 0.88 m on lz-sim's rig (f = 700 px, B = 0.12 m): touchdown at 1 m is 84 px
+  num_disparities: 160    # how close the sliding window can reach on lz-sim's rig: f*B/160 = 0.53 m (f = 700 px, B = 0.12 m)
+  search_window_px: 96    # searched from f*B/(2h): at 1 m [42, 138) holds the 84 px ground, grass and sway
   block_size: 15          # 15x15 px window: 13 cm of ground at 6 m, 2 cm at 1 m (f = 700 px), well inside a 0.5 m cell
 runtime:
   threads: 2         # the companion computer's two cores

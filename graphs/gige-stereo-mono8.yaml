@@ -30,7 +30,8 @@ rectify:
   parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm                # OpenCV block matching: the matcher 2 cores run fastest
-  num_disparities: 304    # reaches f*B/304 = 0.92 m (f = 1400 px, B = 0.2 m): touchdown at 1 m is 280 px
+  num_disparities: 512    # how close the sliding window can reach: f*B/512 = 0.55 m (f = 1400 px, B = 0.2 m)
+  search_window_px: 320   # searched from f*B/(2h): at 1 m [140, 460) holds the 280 px ground, grass and sway
   block_size: 15          # 15x15 px window: 6.4 cm of ground at 6 m, 1 cm at 1 m (f = 1400 px)
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)

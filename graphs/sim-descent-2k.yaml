@@ -15,7 +15,8 @@ sim:
 rectify:
   parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
-  num_disparities: 160    # reaches f*B/160 = 0.91 m (f = 1207.5 px, B = 0.12 m)
+  num_disparities: 288    # how close the sliding window can reach: f*B/288 = 0.5 m (f = 1207.5 px, B = 0.12 m)
+  search_window_px: 176   # searched from f*B/(2h): at 1 m [72, 248) holds the 145 px ground, grass and sway
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)
   region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down

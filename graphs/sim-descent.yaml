@@ -28,7 +28,8 @@ rectify:
   parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm                # OpenCV block matching: the matcher 2 cores run fastest at 1280x720
-  num_disparities: 96     # reaches f*B/96 = 0.88 m: 1 m ground (84 px) plus 3 deg of sway stays 2 steps inside
+  num_disparities: 160    # how close the sliding window can reach: f*B/160 = 0.53 m
+  search_window_px: 96    # 96 searched from f*B/(2h): at 1 m [42, 138), 8 cm grass (99 px at a tilted corner) inside
   block_size: 15          # 15x15 px window: 13 cm of ground at 6 m, 2 cm at 1 m (f = 700 px), well inside a cell
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image at 1/2 (cells around it)

@@ -25,7 +25,8 @@ rectify:
   parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm                # OpenCV block matching: the matcher 2 cores run fastest
-  num_disparities: 128    # reaches f*B/128 = 0.94 m (f = 800 px, B = 0.15 m): touchdown at 1 m is 120 px
+  num_disparities: 240    # how close the sliding window can reach: f*B/240 = 0.5 m (f = 800 px, B = 0.15 m)
+  search_window_px: 144   # searched from f*B/(2h): at 1 m [60, 204) holds the 120 px ground, grass and sway
   block_size: 15          # 15x15 px window: 11 cm of ground at 6 m, 2 cm at 1 m (f = 800 px)
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)

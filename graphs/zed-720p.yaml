@@ -18,7 +18,8 @@ rectify:
   parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 matcher:
   type: bm                # OpenCV block matching: the matcher 2 cores run fastest at 1280x720
-  num_disparities: 96     # reaches f*B/96 = 0.88 m (f = 700 px, B = 0.12 m): touchdown at 1 m is 84 px
+  num_disparities: 160    # how close the sliding window can reach: f*B/160 = 0.53 m (f = 700 px, B = 0.12 m)
+  search_window_px: 96    # searched from f*B/(2h): at 1 m [42, 138) holds the 84 px ground, grass and sway
   block_size: 15          # 15x15 px window: 13 cm of ground at 6 m, 2 cm at 1 m (f = 700 px), well inside a cell
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)

@@ -132,6 +132,8 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
             "region: the coarse pass alone decides once the footprint box spans this many coarse pixels (0 = never)");
     c.field("region_max_box_px", g.matcher.region.max_box_px, 0, 65535,
             "region: a footprint box wider than this (shorter side, px) is matched at the scale that brings it under (0 = full resolution)");
+    c.field("search_window_px", g.matcher.search_window_px, 0, 65536,
+            "search this many disparities from f*B/(2 h) on, h the last height, inside the configured range (0, or the range's width or more: the whole range)");
     c.field("inject_delay_ms", g.matcher.inject_delay_ms, 0, 10000, "test hook: extra delay in the node");
   });
   b.section("imu", [&](ConfigBinder& c) {
@@ -327,6 +329,20 @@ void finalizeGraphConfig(GraphConfig& g) {
   }
   if (g.matcher.matcher.block_size % 2 == 0) {
     throw InputError(f, "matcher.block_size", fmt::format("expected an odd number, got {}", g.matcher.matcher.block_size));
+  }
+  if (const int w = g.matcher.search_window_px; w != 0) {
+    const auto& m = g.matcher.matcher;
+    if (w % 16 != 0 || w < 16) {
+      throw InputError(f, "matcher.search_window_px", fmt::format("expected 0 (off) or a multiple of 16, got {}", w));
+    }
+    // A window as wide as the range is the range, fixed (e.g. --set matcher.num_disparities=64 on
+    // a graph with a window of 96): nothing slides, any matcher will do.
+    if (w < m.num_disparities && m.type != "bm" && m.type != "sgbm") {
+      throw InputError(f, "matcher.search_window_px", "expected 0 with matcher.type " + m.type + " (a window needs bm or sgbm)");
+    }
+    if (w < m.num_disparities && g.matcher.band.enabled) {
+      throw InputError(f, "matcher.search_window_px", "expected 0 with matcher.band on (the band chooses the range itself)");
+    }
   }
   if (g.matcher.region.coarse_scale != 2 && g.matcher.region.coarse_scale != 4) {
     throw InputError(f, "matcher.region_coarse_scale", fmt::format("expected 2 or 4, got {}", g.matcher.region.coarse_scale));

@@ -1,5 +1,7 @@
 #include "lz/pipeline/sequential_baseline.hpp"
 
+#include "lz/stereo/disparity_band.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -45,8 +47,20 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
       terrain::StereoVerdict verdict;
       double height_now_m = std::numeric_limits<double>::quiet_NaN();  // this frame's stereo height
       if (stereo_on) {
-        stereo::Disparity d = matcher->compute(l, r);
-        stereo::setSearchRange(d, cfg.matcher.matcher);
+        // The graph's sliding search window (matcher.search_window_px) from the last height.
+        stereo::MatcherConfig searched = cfg.matcher.matcher;
+        stereo::Disparity d;
+        if (cfg.matcher.slides()) {
+          const auto& geom = rectifier.geometry();
+          const stereo::DisparityBand w = stereo::chooseSearchWindow(last_height_m, geom.K(0, 0) * geom.baseline_m,
+                                                                     cfg.matcher.matcher, cfg.matcher.search_window_px);
+          d = matcher->computeWindow(l, r, w.min_disp, w.num_disp);
+          searched.min_disparity = w.min_disp;
+          searched.num_disparities = w.num_disp;
+        } else {
+          d = matcher->compute(l, r);
+        }
+        stereo::setSearchRange(d, searched);
         in.attitude_ok = madgwick.initialized();
         if (in.attitude_ok) {
           const Eigen::Matrix3d R_level_rect = levelFromRect(madgwick.q_world_body(), R_cam0_rect);

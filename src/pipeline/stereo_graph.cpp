@@ -261,6 +261,19 @@ void StereoGraph::build() {
             if (!std::isfinite(hint)) hint = in.hdr.truth.altitude_m;
             hint *= cfg_.matcher.band_hint_scale;
           }
+          // The sliding search window (matcher.search_window_px) from the footprint height known
+          // when this frame was rectified, else the autopilot's altitude; none known: the range's
+          // first window (the top of a descent), until a frame places the ground.
+          stereo::DisparityBand window;
+          const stereo::DisparityBand* win = nullptr;
+          if (cfg_.matcher.slides()) {
+            double h = in.hdr.footprint_height_m;
+            if (!std::isfinite(h) && altitude_hint_) h = altitude_hint_(in.hdr.t_sensor_ns);
+            const auto& geom = rectifier_->geometry();
+            window = stereo::chooseSearchWindow(h, geom.K(0, 0) * geom.baseline_m, cfg_.matcher.matcher,
+                                                cfg_.matcher.search_window_px);
+            win = &window;
+          }
           // The banded match (the full range when the band is off or cannot be used), counted.
           auto banded = [&](const cv::Mat& l, const cv::Mat& r) {
             auto b = banded_->compute(l, r, hint);
@@ -277,7 +290,7 @@ void StereoGraph::build() {
             stereo::RegionMatch::WholeImage whole;
             if (cfg_.matcher.band.enabled) whole = banded;
             auto res = region_->compute(*in.left_rect, *in.right_rect,
-                                        footprintPolygon(in.hdr, cfg_.matcher.region.margin_m), whole);
+                                        footprintPolygon(in.hdr, cfg_.matcher.region.margin_m), whole, win);
             if (res.used_region) {
               mon_.region_frames.fetch_add(1, std::memory_order_relaxed);
               if (res.fine_scale < 1.0) mon_.region_scaled_frames.fetch_add(1, std::memory_order_relaxed);
@@ -291,6 +304,13 @@ void StereoGraph::build() {
             if (res.close) mon_.region_close_frames.fetch_add(1, std::memory_order_relaxed);
             out.coarse_only = res.coarse_only;
             out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
+          } else if (win) {
+            stereo::Disparity d = matcher_->computeWindow(*in.left_rect, *in.right_rect, win->min_disp, win->num_disp);
+            stereo::MatcherConfig searched = cfg_.matcher.matcher;
+            searched.min_disparity = win->min_disp;
+            searched.num_disparities = win->num_disp;
+            stereo::setSearchRange(d, searched);
+            out.disparity = std::make_shared<const stereo::Disparity>(std::move(d));
           } else {
             out.disparity = std::make_shared<const stereo::Disparity>(banded(*in.left_rect, *in.right_rect));
           }

@@ -110,7 +110,8 @@ const std::vector<std::string>& campaignLiveSets() {
 }
 
 const std::vector<CampaignVariation>& robustnessVariations() {
-  // Each rig's disparity range from its own f*B: touchdown at 1 m (d = f*B) two coarse steps inside.
+  // Each rig's search from its own f*B: a window of about 1.14 f*B disparities sliding from f*B/(2h)
+  // inside a range of about 1.9 f*B (reaching 0.5 m), as the built-in graph's 96 in 160 at f*B = 84.
   static const std::vector<CampaignVariation> kVariations = {
       {"fast_descent", "1 m/s, twice the descent rate: the height the region comes from moves twice as far a frame",
        {"sim.trajectory.descent_mps=1.0"}},
@@ -121,10 +122,10 @@ const std::vector<CampaignVariation>& robustnessVariations() {
        {"sim.render.gain=0.5", "sim.render.ambient=0.7"}},
       {"vga_global_shutter", "752x480, f = 420 px (83 deg), B = 0.11 m: a global-shutter VGA pair; f*B = 46 px at 1 m",
        {"sim.rig.width=752", "sim.rig.height=480", "sim.rig.focal_px=420", "sim.rig.baseline_m=0.11",
-        "matcher.num_disparities=64"}},
+        "matcher.num_disparities=96", "matcher.search_window_px=64"}},
       {"zed_2k", "2208x1242 at 15 Hz, f = 1207.5 px, B = 0.12 m: the paper's ZED at 2K; f*B = 145 px at 1 m",
        {"sim.rig.width=2208", "sim.rig.height=1242", "sim.rig.focal_px=1207.5", "sim.fps=15",
-        "matcher.num_disparities=160", "runtime.prefault_mb=256"}},
+        "matcher.num_disparities=288", "matcher.search_window_px=176", "runtime.prefault_mb=256"}},
   };
   return kVariations;
 }

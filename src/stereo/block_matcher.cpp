@@ -42,12 +42,17 @@ Disparity BlockMatcher::computeBand(const cv::Mat& left, const cv::Mat& right, i
   return run(left, right, min_disp, num_disp);
 }
 
+Disparity BlockMatcher::computeWindow(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
+  detail::checkBand(cfg_, min_disp, num_disp);
+  return run(left, right, min_disp, num_disp, detail::windowBand(min_disp, num_disp, left.cols));
+}
+
 int BlockMatcher::stripesFor(int rows) { return std::clamp(rows / kMinStripeRows, 1, kMaxStripes); }
 
-Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
+Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp, int strip) {
   const int rows = left.rows;
   const int n = stripesFor(rows);
-  if (n <= 1) return detail::runOpenCv(*bm_, left, right, min_disp, num_disp, cfg_, raw_);
+  if (n <= 1) return detail::runOpenCv(*bm_, left, right, min_disp, num_disp, cfg_, raw_, strip);
   detail::checkPair(left, right, cfg_);
 
   // Row r of the output depends on rows r +- block_size / 2 of the pre-filtered images, and the
@@ -79,7 +84,7 @@ Disparity BlockMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_d
   if (cfg_.speckle_window > 0) {
     cv::filterSpeckles(raw_, (min_disp - 1) * 16, cfg_.speckle_window, cfg_.speckle_range, speckle_buf_);
   }
-  return detail::toDisparity(raw_, min_disp, cfg_);
+  return detail::toDisparity(raw_, min_disp, strip < 0 ? detail::leftBand(cfg_, raw_.cols) : strip);
 }
 
 }  // namespace lz::stereo

@@ -28,6 +28,22 @@ DisparityBand chooseBand(double hint_m, double fb_px_m, const MatcherConfig& ful
   return {lo_i, n};
 }
 
+DisparityBand chooseSearchWindow(double hint_m, double fb_px_m, const MatcherConfig& full, int width) {
+  const int n = std::clamp((width + 15) / 16 * 16, 16, full.num_disparities);
+  const int first = full.min_disparity, last = full.min_disparity + full.num_disparities - n;
+  if (!std::isfinite(hint_m) || !(hint_m > 0) || !std::isfinite(fb_px_m) || !(fb_px_m > 0)) return {first, n};
+  const double lo = fb_px_m / (kWindowFarFactor * hint_m);
+  return {std::clamp(static_cast<int>(std::floor(lo)), first, last), n};
+}
+
+DisparityBand scaleBand(const DisparityBand& window, double scale, const MatcherConfig& pass) {
+  constexpr double kEps = 1e-9;  // as scaledMatcherConfig: exact multiples stay exact
+  const int lo = static_cast<int>(std::floor(window.min_disp * scale + kEps));
+  const int end = static_cast<int>(std::ceil(window.end() * scale - kEps));
+  const int n = std::clamp((end - lo + 15) / 16 * 16, 16, pass.num_disparities);
+  return {std::clamp(lo, pass.min_disparity, pass.min_disparity + pass.num_disparities - n), n};
+}
+
 bool isFullRange(const DisparityBand& band, const MatcherConfig& full) {
   return band.min_disp <= full.min_disparity && band.end() >= full.min_disparity + full.num_disparities;
 }

@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 // Shared input checks for the matchers (private to src/stereo).
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -31,13 +32,17 @@ inline int leftBand(const MatcherConfig& cfg, int cols) {
   return std::min(cols, cfg.min_disparity + cfg.num_disparities - 1);
 }
 
-/// OpenCV's CV_16S fixed-point output (raw) as a Disparity; see runOpenCv for the marking.
-inline Disparity toDisparity(const cv::Mat& raw, int min_disp, const MatcherConfig& cfg) {
+/// Columns [0, band) cannot see [min_disp, min_disp + num_disp) in the right image (a sliding
+/// search window's own reach, StereoMatcher::computeWindow).
+inline int windowBand(int min_disp, int num_disp, int cols) { return std::min(cols, min_disp + num_disp - 1); }
+
+/// OpenCV's CV_16S fixed-point output (raw) as a Disparity, columns [0, strip) invalid; see
+/// runOpenCv for the marking.
+inline Disparity toDisparity(const cv::Mat& raw, int min_disp, int strip) {
   Disparity out;
   raw.convertTo(out.disp_px, CV_32F, 1.0 / 16.0);
   cv::compare(raw, cv::Scalar((min_disp - 1) * 16), out.valid, cv::CMP_GT);
-  const int band = leftBand(cfg, raw.cols);
-  if (band > 0) out.valid.colRange(0, band).setTo(0);
+  if (strip > 0) out.valid.colRange(0, std::min(strip, raw.cols)).setTo(0);
   return out;
 }
 
@@ -46,13 +51,14 @@ inline Disparity toDisparity(const cv::Mat& raw, int min_disp, const MatcherConf
 /// smaller valid value. The left strip where the configured full range does not fit in the right
 /// image is always invalid, so a narrower band never adds pixels the full range cannot see.
 /// raw is the caller's reusable CV_16S scratch.
+/// strip < 0: the configured range's (leftBand).
 inline Disparity runOpenCv(cv::StereoMatcher& m, const cv::Mat& left, const cv::Mat& right, int min_disp,
-                           int num_disp, const MatcherConfig& cfg, cv::Mat& raw) {
+                           int num_disp, const MatcherConfig& cfg, cv::Mat& raw, int strip = -1) {
   checkPair(left, right, cfg);
   m.setMinDisparity(min_disp);
   m.setNumDisparities(num_disp);
   m.compute(left, right, raw);
-  return toDisparity(raw, min_disp, cfg);
+  return toDisparity(raw, min_disp, strip < 0 ? leftBand(cfg, raw.cols) : strip);
 }
 
 }  // namespace lz::stereo::detail

@@ -79,7 +79,17 @@ cv::Rect RegionMatch::scaledCrop(const cv::Rect& box, cv::Size image, const Matc
   return crop & cv::Rect(0, 0, image.width, image.height);
 }
 
-cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box_out) const {
+namespace {
+/// pass with its range replaced by band (the range a window pass searches).
+MatcherConfig withRange(MatcherConfig pass, const DisparityBand& band) {
+  pass.min_disparity = band.min_disp;
+  pass.num_disparities = band.num_disp;
+  return pass;
+}
+}  // namespace
+
+cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box_out,
+                               const DisparityBand* window) const {
   if (region.empty()) return {};
   float x0 = region[0].x, x1 = region[0].x, y0 = region[0].y, y1 = region[0].y;
   for (const auto& p : region) {
@@ -95,16 +105,28 @@ cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size 
                        whole;
   if (box.empty()) return {};
   if (box_out) *box_out = box;
-  return scaledCrop(box, image, full_, 1.0);
+  return scaledCrop(box, image, window ? withRange(full_, *window) : full_, 1.0);
 }
 
 RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& right,
-                                         const std::vector<cv::Point2f>& region, const WholeImage& whole) {
+                                         const std::vector<cv::Point2f>& region, const WholeImage& whole,
+                                         const DisparityBand* window) {
   Result r;
   const cv::Size size = left.size();
   r.region = cv::Rect(0, 0, size.width, size.height);
+  // One pass of `m` (the pass's configured matcher) on the window scaled to it, or on its range.
+  auto pass = [&](StereoMatcher& m, const MatcherConfig& cfg, double scale, const cv::Mat& l, const cv::Mat& rt,
+                  MatcherConfig& searched) {
+    if (!window) {
+      searched = cfg;
+      return m.compute(l, rt);
+    }
+    const DisparityBand w = scaleBand(*window, scale, cfg);
+    searched = withRange(cfg, w);
+    return m.computeWindow(l, rt, w.min_disp, w.num_disp);
+  };
   cv::Rect box;
-  const cv::Rect crop = cfg_.enabled ? fineCrop(region, size, &box) : cv::Rect();
+  const cv::Rect crop = cfg_.enabled ? fineCrop(region, size, &box, window) : cv::Rect();
   const bool coarse_only = cfg_.enabled && cfg_.coarse_until_known && region.empty();
   const bool close = cfg_.enabled && cfg_.close_min_box_px > 0 && !crop.empty() &&
                      std::min(box.width, box.height) >= cfg_.close_min_box_px * cfg_.coarse_scale;
@@ -113,8 +135,9 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
       r.disparity = whole(left, right);  // the callee records its own range (a band)
       if (r.disparity.search_end_px <= 0) setSearchRange(r.disparity, full_);
     } else {
-      r.disparity = fine_.compute(left, right);
-      setSearchRange(r.disparity, full_);
+      MatcherConfig searched;
+      r.disparity = pass(fine_, full_, 1.0, left, right, searched);
+      setSearchRange(r.disparity, searched);
     }
     return r;
   }
@@ -124,11 +147,12 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   cv::Mat ls, rs;
   cv::resize(left, ls, small, 0, 0, cv::INTER_AREA);
   cv::resize(right, rs, small, 0, 0, cv::INTER_AREA);
-  const Disparity coarse = coarse_->compute(ls, rs);
+  MatcherConfig coarse_searched;
+  const Disparity coarse = pass(*coarse_, coarseMatcherConfig(full_, s), 1.0 / s, ls, rs, coarse_searched);
   cv::resize(coarse.disp_px, r.disparity.disp_px, size, 0, 0, cv::INTER_NEAREST);
   r.disparity.disp_px *= static_cast<double>(size.width) / small.width;
   cv::resize(coarse.valid, r.disparity.valid, size, 0, 0, cv::INTER_NEAREST);
-  setSearchRange(r.disparity, coarseMatcherConfig(full_, s), static_cast<double>(size.width) / small.width);
+  setSearchRange(r.disparity, coarse_searched, static_cast<double>(size.width) / small.width);
   if (coarse_only || close) {
     r.coarse_only = coarse_only;
     r.close = close;
@@ -147,25 +171,28 @@ RegionMatch::Result RegionMatch::compute(const cv::Mat& left, const cv::Mat& rig
   cv::Rect fine_crop = crop;
   cv::Mat d, v;
   if (level == 0) {
-    Disparity fine = fine_.compute(left(crop).clone(), right(crop).clone());
+    MatcherConfig searched;
+    Disparity fine = pass(fine_, full_, 1.0, left(crop).clone(), right(crop).clone(), searched);
     d = std::move(fine.disp_px);
     v = std::move(fine.valid);
-    setSearchRange(r.disparity, full_);
+    setSearchRange(r.disparity, searched);
   } else {
     const double t = levelScale(level);
-    const ScaledPass& pass = scaled_[static_cast<size_t>(level - 1)];
-    fine_crop = scaledCrop(box, size, pass.cfg, t);
+    const ScaledPass& sp = scaled_[static_cast<size_t>(level - 1)];
+    const MatcherConfig crop_range = window ? withRange(sp.cfg, scaleBand(*window, t, sp.cfg)) : sp.cfg;
+    fine_crop = scaledCrop(box, size, crop_range, t);
     const cv::Size small_crop(std::max(1, static_cast<int>(std::lround(fine_crop.width * t))),
                               std::max(1, static_cast<int>(std::lround(fine_crop.height * t))));
     cv::Mat lc, rc;
     cv::resize(left(fine_crop), lc, small_crop, 0, 0, cv::INTER_AREA);
     cv::resize(right(fine_crop), rc, small_crop, 0, 0, cv::INTER_AREA);
-    const Disparity fine = pass.matcher->compute(lc, rc);
+    MatcherConfig searched;
+    const Disparity fine = pass(*sp.matcher, sp.cfg, t, lc, rc, searched);
     // Back to the crop's full-resolution pixels: a disparity scales with the width.
     cv::resize(fine.disp_px, d, fine_crop.size(), 0, 0, cv::INTER_NEAREST);
     d *= static_cast<double>(fine_crop.width) / small_crop.width;
     cv::resize(fine.valid, v, fine_crop.size(), 0, 0, cv::INTER_NEAREST);
-    setSearchRange(r.disparity, pass.cfg, static_cast<double>(fine_crop.width) / small_crop.width);
+    setSearchRange(r.disparity, searched, static_cast<double>(fine_crop.width) / small_crop.width);
     r.fine_scale = t;
   }
   const cv::Rect in_crop(box.x - fine_crop.x, box.y - fine_crop.y, box.width, box.height);

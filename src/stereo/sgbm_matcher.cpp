@@ -37,8 +37,13 @@ Disparity SgbmMatcher::computeBand(const cv::Mat& left, const cv::Mat& right, in
   return run(left, right, min_disp, num_disp);
 }
 
-Disparity SgbmMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
-  return detail::runOpenCv(*sgbm_, left, right, min_disp, num_disp, cfg_, raw_);
+Disparity SgbmMatcher::computeWindow(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
+  detail::checkBand(cfg_, min_disp, num_disp);
+  return run(left, right, min_disp, num_disp, detail::windowBand(min_disp, num_disp, left.cols));
+}
+
+Disparity SgbmMatcher::run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp, int strip) {
+  return detail::runOpenCv(*sgbm_, left, right, min_disp, num_disp, cfg_, raw_, strip);
 }
 
 }  // namespace lz::stereo

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "lz/pipeline/decision_sink.hpp"
+#include "lz/pipeline/graph_config.hpp"
 #include "lz/terrain/footprint.hpp"
 #include "test_support.hpp"
 
@@ -73,6 +74,46 @@ TEST(SearchRangeDescent, RegionPassesBelowTheRangeAreUnknownNamingTheRange) {
   // ground: each pass records its own range, in full-resolution pixels.
   expectUnknownBelowTheRange({"matcher.region=true", "matcher.region_max_box_px=180",
                               "matcher.region_close_min_box_px=180"});
+}
+
+// The built-in graph's sliding window (96 disparities from f*B/(2h) in a range of 160) over the
+// same flat ground down to 0.6 m (d = 140, far past a fixed 96's 0.88 m): every frame after the
+// warm-up LAND, none naming the range. The same graph with the window as wide as a fixed 96 names
+// the range below 0.85 m: the window, not the ground, made the difference.
+TEST(SearchRangeDescent, TheSlidingWindowSeesBelowWhereAFixedRangeOfItsWidthEnds) {
+  const std::vector<std::string> sets = {"runtime.deterministic=true",     "sim.fps=10",
+                                         "sim.trajectory.start_alt_m=1.6", "sim.trajectory.end_alt_m=0.6",
+                                         "sim.trajectory.descent_mps=0.25"};
+  const auto cfg = lz::pipeline::loadGraphConfigOrBuiltIn("", sets);
+  ASSERT_TRUE(cfg.matcher.slides()) << "the built-in graph slides its search";
+  const auto run = lz::test::runPipeline(cfg);
+  size_t low = 0, low_land = 0;
+  for (const auto& d : run.decisions) {
+    if (d.seq < static_cast<int64_t>(cfg.sim.fps)) continue;
+    EXPECT_EQ(d.decision, Decision::Land) << lz::pipeline::toJsonLine(d);
+    EXPECT_EQ(d.reason.find("disparity range"), std::string::npos) << lz::pipeline::toJsonLine(d);
+    if (d.truth.altitude_m < 0.8) {
+      ++low;
+      low_land += d.decision == Decision::Land;
+    }
+  }
+  ASSERT_GT(low, 5u) << "frames below a fixed 96's reach";
+  EXPECT_EQ(low_land, low);
+
+  std::vector<std::string> fixed = sets;
+  fixed.push_back("matcher.num_disparities=96");
+  const auto fixed_cfg = lz::pipeline::loadGraphConfigOrBuiltIn("", fixed);
+  ASSERT_FALSE(fixed_cfg.matcher.slides());
+  const auto fixed_run = lz::test::runPipeline(fixed_cfg);
+  size_t named = 0, below = 0;
+  for (const auto& d : fixed_run.decisions) {
+    if (d.seq < static_cast<int64_t>(cfg.sim.fps) || d.truth.altitude_m >= 0.8) continue;
+    ++below;
+    EXPECT_NE(d.decision, Decision::Land) << lz::pipeline::toJsonLine(d);
+    named += d.reason.find("ground nearer than the disparity range (needs d > 96") != std::string::npos;
+  }
+  ASSERT_GT(below, 5u);
+  EXPECT_EQ(named, below);
 }
 
 // The edge points lie in cell 0 (x, y in [0, 0.5) m) unless `in_cell` says 1 ([0.5, 1.0)).

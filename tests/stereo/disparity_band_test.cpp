@@ -260,3 +260,62 @@ TEST(BandedMatch, DisabledOrUnsupportedAlwaysRunsTheFullRange) {
 }
 
 }  // namespace
+
+// The sliding search window: from f*B/(2h) on, the configured range's first window without a
+// height, clamped into the range; its scaled copy for a coarse pass rounds outwards.
+TEST(SearchWindow, StartsAtHalfTheGroundDisparityAndStaysInsideTheRange) {
+  using lz::stereo::chooseSearchWindow;
+  const MatcherConfig range = fullRange(0, 160);
+  const DisparityBand top = chooseSearchWindow(6.0, kFb, range, 96);
+  EXPECT_EQ(top.min_disp, 7);  // 84 / 12
+  EXPECT_EQ(top.num_disp, 96);
+  const DisparityBand low = chooseSearchWindow(1.0, kFb, range, 96);
+  EXPECT_EQ(low.min_disp, 42);
+  EXPECT_GT(low.end(), 99) << "8 cm grass at a tilted corner, 1 m down, is 99 px";
+  EXPECT_LT(low.min_disp, kFb / 1.9) << "ground almost twice as far still inside";
+  const DisparityBand none = chooseSearchWindow(kNaN, kFb, range, 96);
+  EXPECT_EQ(none.min_disp, 0);
+  EXPECT_EQ(none.num_disp, 96);
+  const DisparityBand very_low = chooseSearchWindow(0.2, kFb, range, 96);
+  EXPECT_EQ(very_low.end(), 160) << "clamped: the range bounds how close it reaches";
+  EXPECT_EQ(chooseSearchWindow(1.0, kFb, range, 90).num_disp, 96) << "a multiple of 16";
+  EXPECT_EQ(chooseSearchWindow(-1.0, kFb, range, 96).min_disp, 0);
+
+  const DisparityBand half = lz::stereo::scaleBand(low, 0.5, fullRange(0, 80));
+  EXPECT_EQ(half.min_disp, 21);
+  EXPECT_GE(half.end() * 2, low.end());
+  EXPECT_EQ(half.num_disp % 16, 0);
+  const DisparityBand clamped = lz::stereo::scaleBand(very_low, 0.5, fullRange(0, 80));
+  EXPECT_EQ(clamped.end(), 80);
+}
+
+// A window beyond a fixed range sees what the range cannot: ground at disparity 110 (nearer than
+// f*B/96), matched by a 96-wide window [42, 138) inside a range of 160, and the left strip left
+// invalid is the window's own reach, not the range's.
+TEST(SearchWindow, AWindowSeesNearerThanAFixedRangeOfTheSameWidth) {
+  const cv::Mat left = lz::test::texture({640, 360}, 11);
+  const cv::Mat right = lz::test::shiftLeft(left, 110);
+  MatcherConfig cfg = fullRange(0, 160);
+  BlockMatcher bm(cfg);
+  const Disparity w = bm.computeWindow(left, right, 42, 96);
+  BlockMatcher fixed(fullRange(0, 96));
+  const Disparity f = fixed.compute(left, right);
+  size_t w_ok = 0, f_ok = 0, n = 0, strip_valid = 0, past_strip = 0;
+  for (int y = 20; y < left.rows - 20; ++y) {
+    for (int x = 0; x < left.cols - 20; ++x) {
+      if (x < 42 + 96 - 1) {
+        strip_valid += w.valid.at<uchar>(y, x) != 0;
+        continue;
+      }
+      if (x < 160) past_strip += w.valid.at<uchar>(y, x) != 0;  // the range's strip: the window sees there
+      ++n;
+      w_ok += w.valid.at<uchar>(y, x) != 0 && std::abs(w.disp_px.at<float>(y, x) - 110.0f) < 0.5f;
+      f_ok += f.valid.at<uchar>(y, x) != 0 && std::abs(f.disp_px.at<float>(y, x) - 110.0f) < 0.5f;
+    }
+  }
+  EXPECT_EQ(strip_valid, 0u);
+  EXPECT_GT(past_strip, 0u) << "columns 137..159: only the window's own strip is blind";
+  EXPECT_GT(static_cast<double>(w_ok) / static_cast<double>(n), 0.9);
+  EXPECT_EQ(f_ok, 0u) << "a fixed 96 cannot measure 110";
+  EXPECT_THROW(bm.computeWindow(left, right, 100, 96), lz::InputError) << "past the configured range";
+}

@@ -195,6 +195,44 @@ TEST_F(RegionMatchTest, AWideBoxIsMatchedAtTheScaleThatBringsItUnderMaxBoxPx) {
   expectRejected(rc, "matcher.region_max_box_px");
 }
 
+// A sliding window in every pass: ground at 110 px, nearer than a fixed 96 reaches, in a range of
+// 160 searched 96 at a time from 42: the fine box (full resolution and scaled), the coarse rest and
+// the recorded search range all follow the window; a box at the image's left keeps its left edge
+// (the crop reaches left by the window's end, not the range's).
+TEST(RegionMatch, EveryPassSearchesTheSlidingWindow) {
+  const cv::Mat left = lz::test::texture({1280, 720}, 13, 1.0);
+  const cv::Mat right = lz::test::shiftLeft(left, 110);
+  MatcherConfig c;
+  c.num_disparities = 160;
+  c.block_size = 15;
+  BlockMatcher bm(c);
+  RegionConfig rc = enabled();
+  rc.max_box_px = 160;
+  RegionMatch region(bm, c, rc);
+  const lz::stereo::DisparityBand w{42, 96};
+  for (const float side : {149.0f, 199.0f}) {  // full resolution, then scaled
+    const auto r = region.compute(left, right, square(600, 250, side), {}, &w);
+    ASSERT_TRUE(r.used_region);
+    EXPECT_GT(shareNear(r.disparity, r.region, 110.0f, 1.1f), 0.9) << side;
+    EXPECT_GT(shareNear(r.disparity, cv::Rect(300, 100, 200, 500), 110.0f, 2.1f), 0.9) << "the coarse rest";
+    EXPECT_GE(r.disparity.search_min_px, 40.0f);
+    EXPECT_LE(r.disparity.search_min_px, 42.0f);
+    EXPECT_GE(r.disparity.search_end_px, 138.0f);
+    EXPECT_LT(r.disparity.search_end_px, 150.0f) << "the window, not the range's 160";
+  }
+  // The crop's left margin: the window's end (138 + 7), not the range's (160 + 7).
+  cv::Rect box;
+  EXPECT_EQ(region.fineCrop(square(600, 250, 149), left.size(), &box, &w).x, 600 - 138 - 7);
+  EXPECT_EQ(region.fineCrop(square(600, 250, 149), left.size(), &box).x, 600 - 160 - 7);
+  // Without a window, the same region with a fixed 96 cannot see 110.
+  MatcherConfig c96 = c;
+  c96.num_disparities = 96;
+  BlockMatcher bm96(c96);
+  RegionMatch fixed(bm96, c96, enabled());
+  const auto f = fixed.compute(left, right, square(600, 250, 149));
+  EXPECT_LT(shareNear(f.disparity, f.region, 110.0f, 1.1f), 0.01);
+}
+
 TEST(RegionMatch, ScaledSettingsAreTheCoarseOnesAtOneOverTheScale) {
   MatcherConfig full = bm64();
   full.min_disparity = 8;

@@ -49,6 +49,13 @@ struct MatchStageConfig {
   stereo::MatcherConfig matcher;
   stereo::BandConfig band;       ///< disparity band from the altitude hint (keys matcher.band*)
   stereo::RegionConfig region;   ///< footprint region at full resolution, the rest coarse (keys matcher.region*)
+  /// The sliding search window (stereo::chooseSearchWindow): this many disparities (a multiple of
+  /// 16) from f*B/(2 h) on, h the last footprint height, inside the configured range, which then
+  /// bounds how close it can reach (0, or num_disparities or more = the whole configured range,
+  /// fixed). bm and sgbm; not with band.
+  int search_window_px = 0;
+  /// True when the search slides (a window narrower than the configured range).
+  bool slides() const { return search_window_px > 0 && search_window_px < matcher.num_disparities; }
   double inject_delay_ms = 0.0;  ///< test hook: extra sleep in the matching node
   double band_hint_scale = 1.0;  ///< test hook: multiplies the band's altitude hint (a wrong hint)
 };

@@ -23,6 +23,7 @@ class BlockMatcher : public StereoMatcher {
   explicit BlockMatcher(const MatcherConfig& cfg);
   Disparity compute(const cv::Mat& left, const cv::Mat& right) override;
   Disparity computeBand(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) override;
+  Disparity computeWindow(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) override;
   bool supportsBand() const override { return true; }
   std::string name() const override { return "bm"; }
   /// The configured OpenCV matcher (shared, e.g. as the base of a WLS filter).
@@ -36,7 +37,8 @@ class BlockMatcher : public StereoMatcher {
   static int stripesFor(int rows);
 
  private:
-  Disparity run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp);
+  /// strip: columns on the left left invalid (< 0: the configured range's).
+  Disparity run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp, int strip = -1);
   MatcherConfig cfg_;
   cv::Ptr<cv::StereoBM> bm_;
   std::vector<cv::Ptr<cv::StereoBM>> stripe_bm_;  // one per stripe (StereoBM keeps per-call buffers), speckle off

@@ -30,6 +30,20 @@ struct DisparityBand {
 /// of 16 and the whole clamped into the full range. A hint that is not finite and > 0 gives the full range.
 DisparityBand chooseBand(double hint_m, double fb_px_m, const MatcherConfig& full, const BandConfig& cfg);
 
+/// The sliding search window (matcher.search_window_px): `width` disparities (a multiple of 16)
+/// from fb / (kWindowFarFactor * h) on, so that the ground, and anything down to that many times the
+/// height, stays in view, while the window's near end, fb / (lo + width), comes down with the drone:
+/// the search costs the same at every height and reaches closer the lower it flies. Clamped into
+/// the configured range [full.min_disparity, + full.num_disparities), which bounds how close it can
+/// reach. A hint that is not finite and > 0 gives the range's first `width` disparities (the top of
+/// a descent's view).
+DisparityBand chooseSearchWindow(double hint_m, double fb_px_m, const MatcherConfig& full, int width);
+/// The window's far end is this many times the camera height (the ground and holes as deep as the height).
+constexpr double kWindowFarFactor = 2.0;
+/// A window of full-resolution disparities in a pass at `scale` (0 < scale <= 1) whose own range is
+/// pass: the ends scaled and rounded outwards, the width a multiple of 16, clamped into pass's range.
+DisparityBand scaleBand(const DisparityBand& window, double scale, const MatcherConfig& pass);
+
 /// True if band is the whole configured range.
 bool isFullRange(const DisparityBand& band, const MatcherConfig& full);
 

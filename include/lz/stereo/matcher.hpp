@@ -69,7 +69,13 @@ class StereoMatcher {
     (void)num_disp;
     return compute(left, right);
   }
-  /// True if computeBand() really narrows the search.
+  /// As computeBand, but the left strip left invalid is the one the window itself cannot see
+  /// (min_disp + num_disp - 1 columns), not the configured range's: a sliding search window
+  /// (matcher.search_window_px) inside a wide configured range. Default: computeBand().
+  virtual Disparity computeWindow(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) {
+    return computeBand(left, right, min_disp, num_disp);
+  }
+  /// True if computeBand() and computeWindow() really narrow the search.
   virtual bool supportsBand() const { return false; }
   virtual std::string name() const = 0;
 };

@@ -10,6 +10,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "lz/stereo/disparity_band.hpp"
 #include "lz/stereo/matcher.hpp"
 
 namespace lz::stereo {
@@ -72,13 +73,18 @@ class RegionMatch {
   /// and then the whole image is matched coarse only (coarse_until_known) or at full resolution.
   /// whole: used instead of the fine matcher when the whole image is matched at full resolution
   /// (region too large or missing the image); empty = the fine matcher's compute().
+  /// window (may be null): the sliding search window (chooseSearchWindow), in full-resolution
+  /// disparities inside the configured range: every pass searches it, scaled to the pass
+  /// (scaleBand), with computeWindow(), and the crops' left margins follow its end. Null = the
+  /// configured range. The matchers must supportsBand() (validated with the config).
   Result compute(const cv::Mat& left, const cv::Mat& right, const std::vector<cv::Point2f>& region,
-                 const WholeImage& whole = {});
+                 const WholeImage& whole = {}, const DisparityBand* window = nullptr);
 
   /// The full-resolution rectangle for an outline: its bounding box, widened by the matching window
   /// and (to the left) by the disparity range so that every pixel of the box sees the whole range,
   /// clipped to the image. Empty if the outline misses the image.
-  cv::Rect fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box = nullptr) const;
+  cv::Rect fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box = nullptr,
+                    const DisparityBand* window = nullptr) const;
 
  private:
   /// fineCrop for a pass at `scale` with matcher settings m: the margins in m's pixels, rounded up.

@@ -14,6 +14,7 @@ class SgbmMatcher : public StereoMatcher {
   explicit SgbmMatcher(const MatcherConfig& cfg);
   Disparity compute(const cv::Mat& left, const cv::Mat& right) override;
   Disparity computeBand(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) override;
+  Disparity computeWindow(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp) override;
   bool supportsBand() const override { return true; }
   std::string name() const override { return "sgbm"; }
   /// The configured OpenCV matcher (shared, e.g. as the base of a WLS filter).
@@ -26,7 +27,8 @@ class SgbmMatcher : public StereoMatcher {
   static int effectiveP2(const MatcherConfig& cfg);
 
  private:
-  Disparity run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp);
+  /// strip: columns on the left left invalid (< 0: the configured range's).
+  Disparity run(const cv::Mat& left, const cv::Mat& right, int min_disp, int num_disp, int strip = -1);
   MatcherConfig cfg_;
   cv::Ptr<cv::StereoSGBM> sgbm_;
   cv::Mat raw_;  // CV_16S scratch
