@@ -55,8 +55,7 @@ BaselineResult runSequentialBaseline(const GraphConfig& cfg, capture::Source& so
           const stereo::DisparityBand w = stereo::chooseSearchWindow(last_height_m, geom.K(0, 0) * geom.baseline_m,
                                                                      cfg.matcher.matcher, cfg.matcher.search_window_px);
           d = matcher->computeWindow(l, r, w.min_disp, w.num_disp);
-          searched.min_disparity = w.min_disp;
-          searched.num_disparities = w.num_disp;
+          searched = stereo::withRange(searched, w);
         } else {
           d = matcher->compute(l, r);
         }

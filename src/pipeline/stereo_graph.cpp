@@ -306,10 +306,7 @@ void StereoGraph::build() {
             out.disparity = std::make_shared<const stereo::Disparity>(std::move(res.disparity));
           } else if (win) {
             stereo::Disparity d = matcher_->computeWindow(*in.left_rect, *in.right_rect, win->min_disp, win->num_disp);
-            stereo::MatcherConfig searched = cfg_.matcher.matcher;
-            searched.min_disparity = win->min_disp;
-            searched.num_disparities = win->num_disp;
-            stereo::setSearchRange(d, searched);
+            stereo::setSearchRange(d, stereo::withRange(cfg_.matcher.matcher, *win));
             out.disparity = std::make_shared<const stereo::Disparity>(std::move(d));
           } else {
             out.disparity = std::make_shared<const stereo::Disparity>(banded(*in.left_rect, *in.right_rect));

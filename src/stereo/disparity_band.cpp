@@ -44,6 +44,12 @@ DisparityBand scaleBand(const DisparityBand& window, double scale, const Matcher
   return {std::clamp(lo, pass.min_disparity, pass.min_disparity + pass.num_disparities - n), n};
 }
 
+MatcherConfig withRange(MatcherConfig pass, const DisparityBand& band) {
+  pass.min_disparity = band.min_disp;
+  pass.num_disparities = band.num_disp;
+  return pass;
+}
+
 bool isFullRange(const DisparityBand& band, const MatcherConfig& full) {
   return band.min_disp <= full.min_disparity && band.end() >= full.min_disparity + full.num_disparities;
 }

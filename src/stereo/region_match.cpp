@@ -79,15 +79,6 @@ cv::Rect RegionMatch::scaledCrop(const cv::Rect& box, cv::Size image, const Matc
   return crop & cv::Rect(0, 0, image.width, image.height);
 }
 
-namespace {
-/// pass with its range replaced by band (the range a window pass searches).
-MatcherConfig withRange(MatcherConfig pass, const DisparityBand& band) {
-  pass.min_disparity = band.min_disp;
-  pass.num_disparities = band.num_disp;
-  return pass;
-}
-}  // namespace
-
 cv::Rect RegionMatch::fineCrop(const std::vector<cv::Point2f>& region, cv::Size image, cv::Rect* box_out,
                                const DisparityBand* window) const {
   if (region.empty()) return {};

@@ -44,6 +44,10 @@ constexpr double kWindowFarFactor = 2.0;
 /// pass: the ends scaled and rounded outwards, the width a multiple of 16, clamped into pass's range.
 DisparityBand scaleBand(const DisparityBand& window, double scale, const MatcherConfig& pass);
 
+/// pass with its range replaced by band: the settings a pass searching that band ran with (for
+/// setSearchRange and the crops' margins).
+MatcherConfig withRange(MatcherConfig pass, const DisparityBand& band);
+
 /// True if band is the whole configured range.
 bool isFullRange(const DisparityBand& band, const MatcherConfig& full);
 
