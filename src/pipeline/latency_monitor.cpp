@@ -118,10 +118,10 @@ std::string LatencyMonitor::summary(double elapsed_s) const {
       deadline_aborts.load(), stale_aborts.load(), late_results.load(), expired_skips.load());
   out += fmt::format(
       "frames dropped (superseded) {}; expired before admission {}; bad input frames {}; max in flight {} (in "
-      "the graph {}); IMU samples {} (dropped {})\n",
+      "the graph {}); IMU samples {}\n",
       frames_dropped.load(), frames_expired_waiting.load(), bad_frames.load(), max_in_flight_seen.load(),
       max_in_graph_seen.load(),
-      imu_samples.load(), imu_dropped.load());
+      imu_samples.load());
   out += fmt::format("disparity band: {} frames banded, {} fallbacks to the full range; {} stereo verdicts UNKNOWN with "
                      "the ground beyond the range searched\n",
                      band_frames.load(), band_fallbacks.load(), range_unknown_frames.load());

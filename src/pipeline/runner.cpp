@@ -305,11 +305,10 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
               if (due > now) std::this_thread::sleep_for(std::chrono::nanoseconds(due - now));
             }
           } else if (ev.kind == capture::SourceEvent::Kind::Frame) {
-            // As fast as possible: a file is not a camera, so wait for room instead of dropping, and
-            // for the IMU samples sent before this frame to be through the IMU node, as a camera's
-            // would be by the time its next frame came (else the frame's attitude depends on which
-            // thread got to the IMU node first: Runtime.BranchPriorityLiveChangesNoFigure).
-            while (graph->admission().inFlight() >= cfg_.runtime.max_in_flight || graph->imuQueued() > 0) {
+            // As fast as possible: a file is not a camera, so wait for room instead of dropping (the
+            // IMU samples sent before this frame are already in its attitude: submitImu filters them
+            // on this thread, so Runtime.BranchPriorityLiveChangesNoFigure holds).
+            while (graph->admission().inFlight() >= cfg_.runtime.max_in_flight) {
               std::this_thread::sleep_for(std::chrono::microseconds(200));
             }
           }

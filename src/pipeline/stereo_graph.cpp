@@ -224,7 +224,6 @@ std::vector<cv::Point2f> StereoGraph::footprintPolygon(const FrameHeader& hdr, d
 void StereoGraph::build() {
   frame_in_ = std::make_unique<FrameIn>(g_, unlimited,
                                         [](const continue_msg&, FrameIn::gateway_type&) {});
-  imu_in_ = std::make_unique<ImuIn>(g_, unlimited, [](const continue_msg&, ImuIn::gateway_type&) {});
 
   rectify_ = std::make_unique<tbb::flow::function_node<StereoFrame, RectifiedMsg>>(
       g_, unlimited, [this](const StereoFrame& f) {
@@ -542,35 +541,6 @@ void StereoGraph::build() {
         return continue_msg();
       });
 
-  imu_node_ = std::make_unique<tbb::flow::function_node<ImuSample, continue_msg>>(
-      g_, serial, [this](const ImuSample& s) {
-        const lz::TsanHandoffScope handoff;
-        const int64_t t0 = steadyNowNs();
-        mon_.enter(Stage::Imu);
-        // Classify before the filter (it rejects silently) so that the decisions can say why there
-        // is no attitude, and restart on a clock that went back (a replay's, a camera's reset).
-        ImuState st = ImuState::Ok;
-        if (!s.gyro_rad_s.allFinite() || !s.accel_mps2.allFinite()) {
-          st = ImuState::NonFinite;
-          mon_.imu_nonfinite.fetch_add(1, std::memory_order_relaxed);
-        } else if (madgwick_.initialized() && s.t_ns < madgwick_.lastTimeNs() - kImuClockResetNs) {
-          mon_.imu_clock_resets.fetch_add(1, std::memory_order_relaxed);
-          madgwick_.reset();
-          attitude_.reset();
-        } else if (madgwick_.initialized() && s.t_ns <= madgwick_.lastTimeNs()) {
-          st = ImuState::NotIncreasing;
-          mon_.imu_not_increasing.fetch_add(1, std::memory_order_relaxed);
-        } else if (madgwick_.initialized() &&
-                   s.t_ns - madgwick_.lastTimeNs() > static_cast<int64_t>(cfg_.imu.madgwick.max_dt_s * 1e9)) {
-          mon_.imu_time_jumps.fetch_add(1, std::memory_order_relaxed);
-        }
-        if (st == ImuState::Ok && madgwick_.update(s)) attitude_.push(s.t_ns, madgwick_.q_world_body());
-        imu_state_.store(static_cast<int>(st), std::memory_order_relaxed);
-        if (st == ImuState::Ok) imu_last_t_ns_.store(s.t_ns, std::memory_order_relaxed);
-        imu_queued_.fetch_sub(1);
-        mon_.leave(Stage::Imu, nsToMs(steadyNowNs() - t0));
-        return continue_msg();
-      });
 
   const std::string& cues = cfg_.fusion.cues;
   tbb::flow::make_edge(*frame_in_, *rectify_);
@@ -614,7 +584,6 @@ void StereoGraph::build() {
     mon_.setPredecessor(Stage::Decide, Stage::Homography);
   }
   tbb::flow::make_edge(*decide_, *sink_node_);
-  tbb::flow::make_edge(*imu_in_, *imu_node_);
 
   admission_ = std::make_unique<FrameAdmission>(cfg_.runtime.max_in_flight, sink_, mon_,
                                                 [this](const StereoFrame& f) {
@@ -624,14 +593,35 @@ void StereoGraph::build() {
 }
 
 void StereoGraph::submitImu(const ImuSample& s) {
+  // The filter runs here, on the caller's thread (a few microseconds a sample): the attitude at a
+  // frame's time is then known before the frame enters the graph. As a graph node its updates
+  // queued behind the match and homography tasks when both workers were busy, and live frames
+  // found no attitude ("no IMU sample for 35 ms") although the samples had arrived.
   mon_.imu_samples.fetch_add(1);
-  if (imu_queued_.fetch_add(1) >= kImuQueueCap) {
-    imu_queued_.fetch_sub(1);
-    mon_.imu_dropped.fetch_add(1);
-    return;
+  const std::lock_guard<std::mutex> lock(imu_mu_);
+  const int64_t t0 = steadyNowNs();
+  mon_.enter(Stage::Imu);
+  // Classify before the filter (it rejects silently) so that the decisions can say why there is no
+  // attitude, and restart on a clock that went back (a replay's, a camera's reset).
+  ImuState st = ImuState::Ok;
+  if (!s.gyro_rad_s.allFinite() || !s.accel_mps2.allFinite()) {
+    st = ImuState::NonFinite;
+    mon_.imu_nonfinite.fetch_add(1, std::memory_order_relaxed);
+  } else if (madgwick_.initialized() && s.t_ns < madgwick_.lastTimeNs() - kImuClockResetNs) {
+    mon_.imu_clock_resets.fetch_add(1, std::memory_order_relaxed);
+    madgwick_.reset();
+    attitude_.reset();
+  } else if (madgwick_.initialized() && s.t_ns <= madgwick_.lastTimeNs()) {
+    st = ImuState::NotIncreasing;
+    mon_.imu_not_increasing.fetch_add(1, std::memory_order_relaxed);
+  } else if (madgwick_.initialized() &&
+             s.t_ns - madgwick_.lastTimeNs() > static_cast<int64_t>(cfg_.imu.madgwick.max_dt_s * 1e9)) {
+    mon_.imu_time_jumps.fetch_add(1, std::memory_order_relaxed);
   }
-  lz::tsanReleaseHandoff();
-  imu_in_->gateway().try_put(s);
+  if (st == ImuState::Ok && madgwick_.update(s)) attitude_.push(s.t_ns, madgwick_.q_world_body());
+  imu_state_.store(static_cast<int>(st), std::memory_order_relaxed);
+  if (st == ImuState::Ok) imu_last_t_ns_.store(s.t_ns, std::memory_order_relaxed);
+  mon_.leave(Stage::Imu, nsToMs(steadyNowNs() - t0));
 }
 
 void StereoGraph::submitAttitude(int64_t t_ns, const Eigen::Quaterniond& q_world_imu) {

@@ -128,7 +128,6 @@ class LatencyMonitor {
   std::atomic<uint64_t> pair_size_rejects{0};   ///< frame pairs whose images do not match the calibration's size
   std::atomic<uint64_t> clock_backwards{0};     ///< frames whose sensor time went backwards (the clock was reset)
   std::atomic<uint64_t> imu_samples{0};
-  std::atomic<uint64_t> imu_dropped{0};
   std::atomic<int> in_flight{0};              ///< the limiter's count
   std::atomic<int> max_in_flight_seen{0};
   /// Frames between entering the rectify node and leaving the sink, counted by the node adapters

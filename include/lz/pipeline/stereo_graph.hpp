@@ -4,15 +4,15 @@
 //   frame gateway (async_node) -> rectify -+-> match (serial) -> cloud+gravity -> grid+footprint -+-> join -> decide -> sink
 //                                          |                                                      +-> overlay (rejecting)
 //                                          +-> homography (serial, keeps the previous frame) -------> join (by seq)
-//   imu gateway (async_node)   -> imu (serial Madgwick) -> AttitudeBuffer (read by cloud)
+//   submitImu (the caller's thread: Madgwick) -> AttitudeBuffer (read by cloud)
 //
 // fusion.cues picks the branches: both (joined by frame seq in a key-matching join_node), stereo or
 // mono alone (the other branch is not built and decide takes the one result). Every node emits one
 // message per frame, failed or not, so the join never holds a frame that cannot complete.
 //
 // Every chain edge is bounded by the entry limiter (FrameAdmission): at most max_in_flight frames
-// are anywhere in the chain, so no queue can grow with the input rate. The IMU edge is bounded by a
-// counter (samples beyond kImuQueueCap are dropped and counted).
+// are anywhere in the chain, so no queue can grow with the input rate. IMU samples never queue: the
+// filter runs on the thread that submits them, so a frame's attitude is known when the frame goes in.
 // Node adapters time each stage into the LatencyMonitor and catch every exception: a failing frame
 // carries its error to the sink and becomes UNKNOWN; the graph never stops for a bad frame.
 // Construct inside the task_arena that will run the graph.
@@ -52,8 +52,6 @@ struct StageFault {
 
 class StereoGraph {
  public:
-  static constexpr int kImuQueueCap = 1024;
-
   /// Throws lz::InputError if the calibration or a stage config is unusable.
   StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib, LatencyMonitor& mon, DecisionSink& sink);
   ~StereoGraph();
@@ -63,10 +61,9 @@ class StereoGraph {
   void waitForAll();
   /// The entry limiter; frames go in through admission().offer().
   FrameAdmission& admission() { return *admission_; }
-  /// IMU samples submitted and not yet through the IMU node (any thread).
-  int imuQueued() const { return imu_queued_.load(std::memory_order_acquire); }
-
-  /// Any thread. Never blocks on graph work.
+  /// Any thread (one at a time in practice: the source's). Updates the Madgwick filter and the
+  /// attitude buffer before it returns (microseconds, under a lock only submitImu takes); never
+  /// waits for graph work.
   void submitImu(const ImuSample& s);
 
   /// An attitude measured elsewhere (mavlink.attitude autopilot), straight into the attitude
@@ -80,7 +77,6 @@ class StereoGraph {
 
  private:
   using FrameIn = tbb::flow::async_node<tbb::flow::continue_msg, StereoFrame>;
-  using ImuIn = tbb::flow::async_node<tbb::flow::continue_msg, ImuSample>;
   using Joined = std::tuple<VerdictMsg, MonoMsg>;  // decide's input; a cue that is off leaves its part empty
   void build();
   /// The footprint (half side + margin_m) in the rectified left image, from the header's
@@ -111,7 +107,7 @@ class StereoGraph {
   /// buffer's miss (none kept that new, older than kept, a gap around the frame, empty).
   std::string noAttitudeReason(int64_t t_sensor_ns, const imu::AttitudeBuffer::Miss& why) const;
   enum class ImuState : int { Ok = 0, NonFinite, NotIncreasing };
-  std::atomic<int> imu_state_{0};  // ImuState of the last sample (imu node writes)
+  std::atomic<int> imu_state_{0};  // ImuState of the last sample (submitImu writes)
   std::atomic<int64_t> imu_last_t_ns_{std::numeric_limits<int64_t>::min()};  // last accepted sample's time
   /// An IMU sample this much older than the last accepted one: the clock was reset; restart the attitude.
   static constexpr int64_t kImuClockResetNs = 500'000'000;
@@ -130,14 +126,13 @@ class StereoGraph {
   double nonrigid_peak_px_ = 0.0;  // highest deciding mono error in that run
   int64_t hold_last_t_ns_ = std::numeric_limits<int64_t>::min();
   double resolving_from_height_m_ = std::numeric_limits<double>::quiet_NaN();  // the stereo height when the current run of resolving verdicts began (NaN = none)
+  std::mutex imu_mu_;  // submitImu's: madgwick_ and the classification of each sample
   imu::MadgwickFilter madgwick_;
-  imu::AttitudeBuffer attitude_;
-  std::atomic<int> imu_queued_{0};
+  imu::AttitudeBuffer attitude_;  // thread-safe: submitImu/submitAttitude write, the cloud node reads
   std::atomic<uint64_t> overlay_count_{0};
 
   tbb::flow::graph g_;
   std::unique_ptr<FrameIn> frame_in_;
-  std::unique_ptr<ImuIn> imu_in_;
   std::unique_ptr<tbb::flow::function_node<StereoFrame, RectifiedMsg>> rectify_;
   std::unique_ptr<tbb::flow::function_node<RectifiedMsg, DisparityMsg>> match_;
   std::unique_ptr<tbb::flow::function_node<DisparityMsg, CloudMsg>> cloud_node_;
@@ -149,7 +144,6 @@ class StereoGraph {
   std::unique_ptr<tbb::flow::function_node<Joined, DecisionMsg>> decide_;
   std::unique_ptr<tbb::flow::function_node<DecisionMsg, tbb::flow::continue_msg>> sink_node_;
   std::unique_ptr<tbb::flow::function_node<VerdictMsg, tbb::flow::continue_msg, tbb::flow::rejecting>> overlay_;
-  std::unique_ptr<tbb::flow::function_node<ImuSample, tbb::flow::continue_msg>> imu_node_;
   std::unique_ptr<FrameAdmission> admission_;
 };
 
