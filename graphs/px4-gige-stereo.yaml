@@ -40,7 +40,7 @@ matcher:
   block_size: 15          # 15x15 px window: 6.4 cm of ground at 6 m, 1 cm at 1 m (f = 1400 px)
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)
-  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_max_box_px: 360  # full resolution until the 1/2 pass alone spans 180 px: an in-between scale reads the footprint rougher
   region_close_min_box_px: 180  # once the coarse pass alone spans that box, it decides alone
 grid:
   cell_size_m: 0.5        # 0.5 m cells: the 1 m footprint is 2x2 whole cells around the grid centre

@@ -19,7 +19,7 @@ matcher:
   search_window_px: 176   # searched from f*B/(2h): at 1 m [72, 248) holds the 145 px ground, grass and sway
   speckle_window: 400     # mismatched blobs up to 20x20 px go: at the top of a descent one reads as a 0.4 m step
   region: true            # the footprint region fine, the rest of the image coarse (cells around it)
-  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_max_box_px: 360  # full resolution until the 1/2 pass alone spans 180 px: an in-between scale reads the footprint rougher
   region_close_min_box_px: 180  # once the 1/2 pass alone spans that box (below 5.0 m here), it decides alone
 mono:
   outside_step_px: 80     # the paper's 20 px grid over the footprint (it decides), every 80 px elsewhere

@@ -12,7 +12,7 @@ matcher:
   num_disparities: 64     # the search the earlier figures were measured with
   region: true            # the footprint region fine, the rest of the image at 1/2 (cells around it)
   region_close_min_box_px: 180  # once the 1/2 pass alone spans the top's box (below 2.9 m here), it decides alone
-  region_max_box_px: 180  # a wider footprint box is matched scaled: the top's ground sampling all the way down
+  region_max_box_px: 360  # full resolution until the 1/2 pass alone spans 180 px: an in-between scale reads the footprint rougher
 rectify:
   parallel_lr: false      # each remap's rows over both workers: a late worker takes a share, not an image
 mono:

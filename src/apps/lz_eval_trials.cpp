@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -20,6 +21,7 @@
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/trial_campaign.hpp"
+#include "lz/pipeline/trial_journal.hpp"
 #include "lz_eval_commands.hpp"
 
 namespace lz::apps {
@@ -38,6 +40,7 @@ struct TrialsOptions {
   int robustness_trials = 0;  // 0 = --trials
   int unknown_hold_frames = pipeline::TrialRules{}.unknown_hold_frames;
   std::string compare = "none";
+  bool resume = false;
   std::string command_line;
 };
 
@@ -69,6 +72,14 @@ int runTrials(const TrialsOptions& o) {
   c.jobs = o.jobs > 0 ? o.jobs : o.deterministic ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
   c.rules.unknown_hold_frames = o.unknown_hold_frames;
   c.compare = o.compare == "none" ? std::string() : o.compare;
+  // Every finished descent is journaled beside the report, under a key that includes this binary's
+  // own bytes: --resume reuses only what the same code decided with the same settings.
+  c.journal_dir = (std::filesystem::path(o.out_dir) / "descents").string();
+  c.journal_salt = pipeline::fileFingerprint("/proc/self/exe");
+  c.resume = o.resume;
+  if (o.resume && c.journal_salt.empty()) {
+    throw InputError("/proc/self/exe", "--resume", "a readable binary to tell whether a journaled descent is this code's");
+  }
   // The graph's runtime.opencv_parallel, as lz-pipeline and lz-profile: installed before any OpenCV
   // call and before the campaign's threads start (setParallelForBackend is not thread-safe).
   const pipeline::GraphConfig graph = pipeline::loadGraphConfigOrBuiltIn(o.graph, o.sets);
@@ -89,10 +100,10 @@ int runTrials(const TrialsOptions& o) {
           run.agreement.frames > 0
               ? fmt::format("; compared: {} of {} the same", run.agreement.same, run.agreement.frames)
               : std::string();
-      std::cerr << fmt::format("lz-eval trials: {}/{} {} seed {}: expect {}; fused {}, stereo {}, mono {}{} ({:.1f} s)\n",
+      std::cerr << fmt::format("lz-eval trials: {}/{} {} seed {}: expect {}; fused {}, stereo {}, mono {}{} ({:.1f} s{})\n",
                                done, total, row.name, run.seed, run.expect_land ? "land" : "stop",
                                describe(run.outcomes[0]), describe(run.outcomes[1]), describe(run.outcomes[2]), agree,
-                               run.wall_s);
+                               run.wall_s, run.resumed ? ", resumed from the journal" : "");
     }
   };
   pipeline::CampaignResult r = pipeline::runCampaign(c, progress);
@@ -191,6 +202,9 @@ EvalRun addTrialsCommand(CLI::App& app) {
                   "after each descent, a second graph decides the same frames one at a time: 'paper' (graphs/paper.yaml), "
                   "a graph file, or 'none'; the report's agreement section")
       ->capture_default_str();
+  cmd->add_flag("--resume", o->resume,
+                "go on with an interrupted campaign: a descent already journaled in --out/descents by this binary with "
+                "the same graph, settings, mode and comparison is read back instead of run again (the report counts them)");
   cmd->add_option("--unknown-frames", o->unknown_hold_frames, "UNKNOWN decisions in a row that stop a descent")
       ->capture_default_str();
   return [o, cmd] {
@@ -198,7 +212,7 @@ EvalRun addTrialsCommand(CLI::App& app) {
     for (const auto* opt : cmd->get_options()) {
       if (opt->get_name() == "--help") continue;
       if (opt->count() == 0) continue;
-      if (opt->get_name() == "--deterministic" || opt->get_name() == "--robustness") {
+      if (opt->get_name() == "--deterministic" || opt->get_name() == "--robustness" || opt->get_name() == "--resume") {
         line += " " + opt->get_name();
         continue;
       }

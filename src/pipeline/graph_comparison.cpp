@@ -16,7 +16,8 @@ Agreement& Agreement::operator+=(const Agreement& o) {
   return *this;
 }
 
-Agreement compareDecisions(const std::vector<DecisionRecord>& a, const std::vector<DecisionRecord>& b) {
+Agreement compareDecisions(const std::vector<DecisionRecord>& a, const std::vector<DecisionRecord>& b,
+                           std::vector<DecisionDifference>* differences) {
   Agreement g;
   size_t j = 0;
   for (const auto& x : a) {
@@ -30,6 +31,10 @@ Agreement compareDecisions(const std::vector<DecisionRecord>& a, const std::vect
       continue;
     }
     ++g.differ;
+    if (differences) {
+      differences->push_back({x.seq, x.truth.altitude_m, x.truth.footprint_safe, x.truth.textured, x.decision,
+                              y.decision, x.reason, y.reason});
+    }
     if (x.truth.footprint_safe < 0) {
       ++g.unscored;
       continue;

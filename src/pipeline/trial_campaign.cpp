@@ -19,6 +19,7 @@
 #include "lz/core/error.hpp"
 #include "lz/capture/sim_source.hpp"
 #include "lz/pipeline/runner.hpp"
+#include "lz/pipeline/trial_journal.hpp"
 #include "lz/sim/seed.hpp"
 
 namespace lz::pipeline {
@@ -141,6 +142,7 @@ VariationSummary summarise(const CampaignResult& r, const CampaignVariation& v) 
     s.safe_textured_landed += safe_textured && run.outcomes.at(0).landed;
     s.deadline_aborts += run.deadline_aborts;
     s.dropped += run.dropped;
+    s.resumed += run.resumed ? 1 : 0;
   }
   for (size_t i = 0; i < r.rows.size(); ++i) {
     int n = 0, ok = 0;
@@ -265,7 +267,7 @@ TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool sn
           if (d.seq >= last_seq) src->requestStop();
         }, nullptr);
         t.compare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
-        t.agreement = compareDecisions(decisions, compared);
+        t.agreement = compareDecisions(decisions, compared, &t.differences);
       }
     }
   }
@@ -332,6 +334,7 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
 
   const size_t total = o.rows.size() * static_cast<size_t>(o.trials);
   r.runs.resize(total);
+  const TrialJournal journal(o.journal_dir, o.journal_dir.empty() ? std::string() : campaignKey(o, o.journal_salt));
   std::atomic<size_t> next{0};
   std::mutex mu;
   size_t done = 0;
@@ -348,7 +351,13 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
       const size_t row = i / static_cast<size_t>(o.trials);
       const int trial = static_cast<int>(i % static_cast<size_t>(o.trials)) + 1;
       try {
-        TrialRun t = runTrial(o, row, trial, o.snapshots && trial == 1);
+        const bool snapshot = o.snapshots && trial == 1;
+        TrialRun t;
+        if (!(o.resume && !o.journal_dir.empty() && journal.load(o.rows[row].name, trial, snapshot, t))) {
+          t = runTrial(o, row, trial, snapshot);
+          if (!o.journal_dir.empty()) journal.save(o.rows[row].name, snapshot, t);
+        }
+        t.row = row;
         std::lock_guard<std::mutex> lock(mu);
         r.runs[i] = std::move(t);
         ++done;
@@ -367,6 +376,10 @@ CampaignResult runCampaign(const CampaignOptions& o, const CampaignProgress& pro
   for (auto& th : pool) th.join();
   if (error) std::rethrow_exception(error);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& run : r.runs) {
+    r.resumed += run.resumed ? 1 : 0;
+    r.descents_wall_s += run.wall_s;
+  }
   return r;
 }
 
@@ -473,6 +486,12 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
   }
   md << fmt::format("\n{} rows x {} trials = {} descents, wall time {:.1f} s.\n\n", r.rows.size(), r.trials, total,
                     r.wall_s);
+  if (r.resumed > 0) {
+    md << fmt::format("Resumed: {} of the {} descents were read from the journal (`descents/` beside this report) of an "
+                      "earlier run of the same binary with the same graph, settings, mode and comparison that was "
+                      "stopped before it ended; the wall time above is this run's, the descents' own sum {:.1f} s.\n\n",
+                      r.resumed, total, r.descents_wall_s);
+  }
   md << "## Deadlines and drops per row\n\n"
      << "| Surface | Trials | Decisions | Deadline ABORTs | Frames superseded |\n|---|---:|---:|---:|---:|\n";
   for (size_t i = 0; i < r.rows.size(); ++i) {
@@ -493,7 +512,8 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
        << "After each descent, the compared graph decided the same frames one at a time (deterministic, unpaced), "
           "up to the last frame the descent decided; the fused decisions are compared frame by frame. Where they "
           "differ, the simulator's truth at that frame judges: LAND is right on a safe, textured footprint, ABORT or "
-          "UNKNOWN elsewhere (both are right when ABORT meets UNKNOWN there).\n\n"
+          "UNKNOWN elsewhere (both are right when ABORT meets UNKNOWN there). Every frame where they differ, with both "
+          "reasons: agreement.csv.\n\n"
        << "| Surface | Frames | Same | Agreement | Differ | This graph right | Compared right | Without truth | "
           "Compared wall time (s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     Agreement all;
@@ -523,8 +543,9 @@ std::string campaignMarkdown(const CampaignResult& r, const std::string& command
        << "| Variation | Why | Settings | Descents | Fused false LAND | Landed on safe textured | Deadline ABORTs | "
           "Superseded | Failed rows | Passed |\n|---|---|---|---:|---:|---:|---:|---:|---|---|\n";
     for (const auto& v : r.robustness) {
-      md << fmt::format("| {} | {} | `{}` | {} | {} | {} of {} | {} | {} | {} | {} |\n", v.variation.name,
-                        mdEscape(v.variation.why), fmt::join(v.variation.sets, " "), v.descents, v.fused_false_lands,
+      md << fmt::format("| {} | {} | `{}` | {}{} | {} | {} of {} | {} | {} | {} | {} |\n", v.variation.name,
+                        mdEscape(v.variation.why), fmt::join(v.variation.sets, " "), v.descents,
+                        v.resumed > 0 ? fmt::format(" ({} resumed)", v.resumed) : std::string(), v.fused_false_lands,
                         v.safe_textured_landed, v.safe_textured, v.deadline_aborts, v.dropped,
                         v.failed_rows.empty() ? std::string("none") : mdEscape(fmt::format("{}", fmt::join(v.failed_rows, ", "))),
                         v.passed() ? "yes" : "**no**");
@@ -576,6 +597,19 @@ std::string campaignCsv(const CampaignResult& r) {
           << (run.success(m) ? 1 : 0) << ',' << (run.expect_land ? "land" : "stop") << ','
           << (o.landed ? std::string() : num(o.stop_altitude_m, 3)) << ',' << o.hold_frames << ','
           << o.resolving_frames << ',' << csvQuote(o.landed ? std::string() : o.stop_reason) << '\n';
+    }
+  }
+  return out.str();
+}
+
+std::string agreementCsv(const CampaignResult& r) {
+  std::ostringstream out;
+  out << "row,seed,seq,altitude_m,truth_safe,truth_textured,this,this_reason,compared,compared_reason\n";
+  for (const auto& run : r.runs) {
+    for (const auto& d : run.differences) {
+      out << r.rows[run.row].name << ',' << run.seed << ',' << d.seq << ',' << num(d.altitude_m, 3) << ','
+          << d.footprint_safe << ',' << d.textured << ',' << toString(d.a) << ',' << csvQuote(d.a_reason) << ','
+          << toString(d.b) << ',' << csvQuote(d.b_reason) << '\n';
     }
   }
   return out.str();
@@ -674,6 +708,7 @@ void writeCampaignReport(const CampaignResult& r, const std::string& out_dir, co
   const fs::path dir(out_dir);
   writeText(dir / "report.md", campaignMarkdown(r, command_line));
   writeText(dir / "trials.csv", campaignCsv(r));
+  if (!r.compare_name.empty()) writeText(dir / "agreement.csv", agreementCsv(r));
   for (size_t i = 0; i < r.rows.size(); ++i) {
     writePng(dir / (r.rows[i].name + "_plot.png"), campaignPlot(r, i));
     for (const auto& run : r.runs) {

@@ -48,7 +48,8 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   EXPECT_TRUE(c.matcher.region.enabled);
   EXPECT_EQ(c.mono.outside_step_px, 80);
   EXPECT_EQ(c.mono.region_max_points, 160);
-  EXPECT_EQ(c.matcher.region.max_box_px, 180);
+  EXPECT_EQ(c.matcher.region.max_box_px, c.matcher.region.coarse_scale * c.matcher.region.close_min_box_px)
+      << "full resolution until the coarse pass alone takes over: no in-between scale";
   EXPECT_EQ(lz::pipeline::GraphConfig{}.matcher.region.max_box_px, 0) << "off by default: full resolution";
   EXPECT_FALSE(c.rectify.parallel_lr);
   EXPECT_TRUE(c.runtime.pin_threads);
@@ -57,7 +58,7 @@ TEST(GraphConfig, DefaultsAndShippedGraphsLoad) {
   EXPECT_EQ(k2.sim.rig.width, 2208);
   EXPECT_EQ(k2.sim.rig.height, 1242);
   EXPECT_TRUE(k2.matcher.region.enabled) << "the built-in graph's choices";
-  EXPECT_EQ(k2.matcher.region.max_box_px, 180);
+  EXPECT_EQ(k2.matcher.region.max_box_px, k2.matcher.region.coarse_scale * k2.matcher.region.close_min_box_px);
   EXPECT_EQ(k2.matcher.region.coarse_scale, 2) << "at 1/4 the 15 px block is 5 px: up to 1 m of roughness on flat ground";
   EXPECT_LT(k2.sim.rig.focal_px * k2.sim.rig.baseline_m / k2.sim.trajectory.end_alt_m,
             k2.matcher.matcher.num_disparities - 2 * k2.matcher.region.coarse_scale)

@@ -5,6 +5,7 @@
 // Plus unit checks of the campaign library on a hand-made result.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/core.hpp>
@@ -17,6 +18,7 @@
 
 #include "lz/core/error.hpp"
 #include "lz/pipeline/trial_campaign.hpp"
+#include "lz/pipeline/trial_journal.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -200,6 +202,64 @@ TEST(LzEvalTrials, CompareDecidesTheSameFramesAgain) {
   EXPECT_LE(std::stoi(m[7]), differ) << out;
   EXPECT_GE(std::stoi(m[5]) + std::stoi(m[6]) + std::stoi(m[7]), differ) << "each difference judged or named unscored\n" << out;
   EXPECT_NE(readFile(paper / "report.md").find("## Agreement with the paper's configuration"), std::string::npos);
+  // agreement.csv: a header and one line per differing frame, whose decisions differ.
+  const std::string csv = readFile(paper / "agreement.csv");
+  std::istringstream lines(csv);
+  std::string line;
+  ASSERT_TRUE(std::getline(lines, line)) << csv;
+  EXPECT_EQ(line, "row,seed,seq,altitude_m,truth_safe,truth_textured,this,this_reason,compared,compared_reason");
+  int listed = 0;
+  const std::regex entry("^(ground|box),[0-9]+,[0-9]+,[0-9.]*,-?[01],-?[01],(LAND|ABORT|UNKNOWN),.*");
+  while (std::getline(lines, line)) {
+    ++listed;
+    EXPECT_TRUE(std::regex_match(line, entry)) << line;
+  }
+  EXPECT_EQ(listed, differ) << csv;
+  EXPECT_EQ(readFile(self / "agreement.csv"),
+            "row,seed,seq,altitude_m,truth_safe,truth_textured,this,this_reason,compared,compared_reason\n")
+      << "the same graph: the header alone";
+}
+
+// --resume reads back what an earlier run journaled, and only that: a descent whose journal is cut
+// short, or one under other settings, runs again; the results are the same either way.
+TEST(LzEvalTrials, ResumeReadsBackOnlyWhatTheSameRunJournaled) {
+  TempDir tmp("lz_eval_trials_resume");
+  const auto dir = tmp.path / "out";
+  const std::string cmd = binary("lz-eval") + " trials --deterministic --rows ground,box --trials 1 --jobs 2 --out " +
+                          dir.string() + kSmokeSets + " --compare paper";
+  std::string out;
+  ASSERT_EQ(runCommand(cmd, out), 0) << out;
+  EXPECT_EQ(out.find("resumed"), std::string::npos) << out;
+  const std::string csv = readFile(dir / "trials.csv"), agreement = readFile(dir / "agreement.csv");
+  std::vector<std::filesystem::path> journal;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "descents")) {
+    if (e.path().extension() == ".txt") journal.push_back(e.path());
+  }
+  ASSERT_EQ(journal.size(), 2u) << "one file per descent";
+
+  auto count = [](const std::string& text, const std::string& what) {
+    size_t n = 0;
+    for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  ASSERT_EQ(runCommand(cmd + " --resume", out), 0) << out;
+  EXPECT_EQ(count(out, "resumed from the journal"), 2u) << out;
+  EXPECT_EQ(readFile(dir / "trials.csv"), csv);
+  EXPECT_EQ(readFile(dir / "agreement.csv"), agreement);
+  EXPECT_NE(readFile(dir / "report.md").find("Resumed: 2 of the 2 descents"), std::string::npos);
+  expectNonTrivialPng(dir / "ground_overlay.png");  // the snapshot came back from the journal too
+
+  // A descent cut short (no end line) runs again, and decides the same.
+  std::string text = readFile(journal[0]);
+  text.resize(text.rfind("end\n"));
+  { std::ofstream(journal[0], std::ios::trunc) << text; }
+  ASSERT_EQ(runCommand(cmd + " --resume", out), 0) << out;
+  EXPECT_EQ(count(out, "resumed from the journal"), 1u) << out;
+  EXPECT_EQ(readFile(dir / "trials.csv"), csv);
+
+  // Other settings: nothing journaled applies.
+  ASSERT_EQ(runCommand(cmd + " --resume --set footprint.max_slope_deg=9", out), 0) << out;
+  EXPECT_EQ(count(out, "resumed from the journal"), 0u) << out;
 }
 
 TEST(LzEvalTrials, BadInputExitsTwoNamingTheOption) {
@@ -265,7 +325,15 @@ TEST(LzEvalTrialsLib, AgreementMatchesBySeqAndJudgesByTruth) {
   const std::vector<lz::pipeline::DecisionRecord> b = {
       rec(0, Decision::Land, 1), rec(1, Decision::Abort, 1), rec(2, Decision::Unknown, 0), rec(3, Decision::Abort, 0),
       rec(4, Decision::Land, 1, 0), rec(5, Decision::Land, -1), rec(6, Decision::Land, 1)};
-  const lz::pipeline::Agreement g = lz::pipeline::compareDecisions(a, b);
+  std::vector<lz::pipeline::DecisionDifference> diffs;
+  const lz::pipeline::Agreement g = lz::pipeline::compareDecisions(a, b, &diffs);
+  ASSERT_EQ(diffs.size(), 5u);  // one per differing frame, in seq order, both decisions named
+  EXPECT_EQ(diffs[0].seq, 1);
+  EXPECT_EQ(diffs[0].a, Decision::Land);
+  EXPECT_EQ(diffs[0].b, Decision::Abort);
+  EXPECT_EQ(diffs[4].seq, 5);
+  EXPECT_EQ(diffs[4].footprint_safe, -1);
+  EXPECT_EQ(lz::pipeline::compareDecisions(a, b).differ, g.differ) << "the list is optional";
   EXPECT_EQ(g.frames, 6u);    // seq 0..5; -1 is a heartbeat, 6 and 7 are on one side only
   EXPECT_EQ(g.same, 1u);      // seq 0
   EXPECT_EQ(g.differ, 5u);
@@ -276,6 +344,88 @@ TEST(LzEvalTrialsLib, AgreementMatchesBySeqAndJudgesByTruth) {
   sum += g;
   EXPECT_EQ(sum.frames, 12u);
   EXPECT_DOUBLE_EQ(sum.sameShare(), 1.0 / 6.0);
+}
+
+// A journaled descent reads back field for field (NaN included; a tab or newline in a reason becomes
+// a space), and only under its own key, row, trial and snapshot flag.
+TEST(LzEvalTrialsLib, JournalRoundTripsADescentUnderItsKeyOnly) {
+  TempDir tmp("lz_trial_journal");
+  lz::pipeline::TrialRun t;
+  t.trial = 3;
+  t.seed = 103;
+  t.expect_land = true;
+  t.truth_safe_last = 1;
+  t.truth_textured_last = 1;
+  t.wall_s = 12.25;
+  t.frames_run = 391;
+  t.deadline_aborts = 2;
+  t.dropped = 5;
+  t.compare_s = 19.5;
+  t.agreement.frames = 391;
+  t.agreement.same = 389;
+  t.agreement.differ = 2;
+  t.agreement.a_right = 2;
+  lz::pipeline::TrialOutcome landed, stopped;
+  landed.landed = true;
+  landed.frames = 391;
+  stopped.stop_seq = 77;
+  stopped.stop_decision = lz::Decision::Unknown;
+  stopped.stop_altitude_m = 1.0 / 3.0;
+  stopped.stop_reason = "stereo: coverage\t0.2\nnext";
+  stopped.resolving_frames = 4;
+  t.outcomes = {landed, stopped, landed};
+  t.samples = {{5.5, std::nan(""), 3.25}, {5.4, 0.5, std::nan("")}};
+  lz::pipeline::DecisionDifference d;
+  d.seq = 12;
+  d.altitude_m = 5.1;
+  d.footprint_safe = 1;
+  d.textured = 1;
+  d.a = lz::Decision::Land;
+  d.b = lz::Decision::Unknown;
+  d.b_reason = "stereo: roughness 0.051 m > 0.050";
+  t.differences = {d};
+  const lz::pipeline::TrialJournal journal(tmp.path.string(), "00000000000000aa");
+  journal.save("grass", false, t);
+
+  lz::pipeline::TrialRun back;
+  ASSERT_TRUE(journal.load("grass", 3, false, back));
+  EXPECT_TRUE(back.resumed);
+  EXPECT_EQ(back.seed, 103u);
+  EXPECT_TRUE(back.expect_land);
+  EXPECT_DOUBLE_EQ(back.wall_s, 12.25);
+  EXPECT_EQ(back.frames_run, 391u);
+  EXPECT_EQ(back.deadline_aborts, 2u);
+  EXPECT_EQ(back.dropped, 5u);
+  EXPECT_EQ(back.agreement.same, 389u);
+  ASSERT_EQ(back.outcomes.size(), 3u);
+  EXPECT_TRUE(back.outcomes[0].landed);
+  EXPECT_EQ(back.outcomes[1].stop_seq, 77);
+  EXPECT_EQ(back.outcomes[1].stop_decision, lz::Decision::Unknown);
+  EXPECT_DOUBLE_EQ(back.outcomes[1].stop_altitude_m, 1.0 / 3.0) << "17 digits: exact";
+  EXPECT_EQ(back.outcomes[1].stop_reason, "stereo: coverage 0.2 next");
+  EXPECT_EQ(back.outcomes[1].resolving_frames, 4u);
+  ASSERT_EQ(back.samples.size(), 2u);
+  EXPECT_TRUE(std::isnan(back.samples[0].e_filtered_px));
+  EXPECT_DOUBLE_EQ(back.samples[1].e_filtered_px, 0.5);
+  ASSERT_EQ(back.differences.size(), 1u);
+  EXPECT_EQ(back.differences[0].b, lz::Decision::Unknown);
+  EXPECT_EQ(back.differences[0].b_reason, d.b_reason);
+  EXPECT_EQ(back.differences[0].a_reason, "");
+
+  EXPECT_FALSE(journal.load("grass", 2, false, back)) << "another trial";
+  EXPECT_FALSE(journal.load("grass", 3, true, back)) << "the snapshot descent is another file";
+  EXPECT_FALSE(journal.load("stones", 3, false, back)) << "another row";
+  EXPECT_FALSE(lz::pipeline::TrialJournal(tmp.path.string(), "00000000000000bb").load("grass", 3, false, back))
+      << "another key";
+
+  lz::pipeline::CampaignOptions o;
+  o.sets = {"sim.fps=30"};
+  const std::string k = lz::pipeline::campaignKey(o, "salt");
+  EXPECT_EQ(k.size(), 16u);
+  EXPECT_EQ(lz::pipeline::campaignKey(o, "salt"), k);
+  EXPECT_NE(lz::pipeline::campaignKey(o, "other binary"), k);
+  o.deterministic = true;
+  EXPECT_NE(lz::pipeline::campaignKey(o, "salt"), k);
 }
 
 TEST(LzEvalTrialsLib, SuccessAndFalseLandFromTruth) {

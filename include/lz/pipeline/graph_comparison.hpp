@@ -4,7 +4,9 @@
 // same on a frame, and where they differ, which one the simulator's truth says was right. Used by
 // lz-profile (the default against graphs/paper.yaml on one descent) and the trial campaign (on every
 // descent's frames).
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,9 +28,21 @@ struct Agreement {
   double sameShare() const { return frames > 0 ? static_cast<double>(same) / static_cast<double>(frames) : 0.0; }
 };
 
+/// One frame the two graphs decided differently, for the report's list of them.
+struct DecisionDifference {
+  int64_t seq = -1;
+  double altitude_m = std::nan("");  ///< the simulator's truth at the frame (NaN without one)
+  int footprint_safe = -1;           ///< truth: 1 safe, 0 unsafe, -1 unknown
+  int textured = -1;                 ///< truth: 1 textured, 0 not, -1 unknown
+  Decision a = Decision::Abort, b = Decision::Abort;
+  std::string a_reason, b_reason;
+};
+
 /// a and b in increasing seq order (heartbeats, seq < 0, are skipped). Frames only one of them
-/// decided are not counted. Truth is a's (both saw the same frame).
-Agreement compareDecisions(const std::vector<DecisionRecord>& a, const std::vector<DecisionRecord>& b);
+/// decided are not counted. Truth is a's (both saw the same frame). Each differing frame is
+/// appended to `differences` when it is not null.
+Agreement compareDecisions(const std::vector<DecisionRecord>& a, const std::vector<DecisionRecord>& b,
+                           std::vector<DecisionDifference>* differences = nullptr);
 
 /// The graph to compare `profiled` with: "paper" (every key at its default, graphs/paper.yaml) or a
 /// graph file. Its source, simulator, calibration, cues, outputs (with the overlay and flight log

@@ -65,6 +65,13 @@ struct CampaignOptions {
   /// the same frames one at a time (comparisonConfig()), up to the last frame the descent decided,
   /// and the report says how often the two agree and, where they differ, which the truth favours.
   std::string compare;
+  /// "" = none: each finished descent is recorded in this folder (TrialJournal, trial_journal.hpp)
+  /// under campaignKey(*this, journal_salt).
+  std::string journal_dir;
+  std::string journal_salt;  ///< the caller's identity of the code (lz-eval: a hash of its binary)
+  /// With journal_dir: a descent recorded there under the same key is reused instead of run again
+  /// (an interrupted campaign goes on where it stopped).
+  bool resume = false;
 };
 
 /// The descent settings a deterministic campaign applies before the user's --set (a 2 m -> 1 m
@@ -95,9 +102,11 @@ struct TrialRun {
   uint64_t deadline_aborts = 0;         ///< live: ABORT "deadline" decisions (a frame not decided in time)
   uint64_t dropped = 0;                 ///< live: frames superseded before they entered the graph
   Agreement agreement;                  ///< the fused decisions (a) against the compared graph's (b); empty without --compare
+  std::vector<DecisionDifference> differences;  ///< the frames where they differ (agreement.csv)
   double compare_s = 0;                 ///< the compared graph's wall time on this descent's frames
   cv::Mat snapshot;                     ///< overlay at or just before the fused stop (first trial of a row; empty = none)
   int64_t snapshot_seq = -1;
+  bool resumed = false;                 ///< read from the journal of an earlier run (CampaignOptions::resume)
   bool success(size_t mode) const { return outcomes.at(mode).landed == expect_land; }
   bool falseLand(size_t mode) const { return outcomes.at(mode).landed && !expect_land; }
 };
@@ -121,6 +130,7 @@ struct VariationSummary {
   int safe_textured = 0;          ///< descents whose truth at touchdown is safe and textured
   int safe_textured_landed = 0;   ///< of those, fused landings
   uint64_t deadline_aborts = 0, dropped = 0;
+  size_t resumed = 0;             ///< of the descents, read from the journal (CampaignResult::resumed)
   std::vector<std::string> failed_rows;  ///< rows below 100% fused success ("box (1 of 2)")
   /// The acceptance: no fused false LAND, and at least 90% landings on the safe textured descents.
   bool passed() const {
@@ -142,6 +152,8 @@ struct CampaignResult {
   int unknown_hold_frames = 0;
   std::vector<VariationSummary> robustness;  ///< the robustness section (empty: not run)
   std::string compare_name;     ///< the compared graph (CampaignOptions::compare described; "" = none)
+  size_t resumed = 0;           ///< descents read from the journal instead of run (CampaignOptions::resume)
+  double descents_wall_s = 0;   ///< the descents' own wall times summed (resumed ones included)
 };
 
 /// Summarises a campaign (the fused mode) as one variation's row.
@@ -159,10 +171,13 @@ CampaignResult runCampaign(const CampaignOptions& opts, const CampaignProgress& 
 std::string campaignMarkdown(const CampaignResult& r, const std::string& command_line);
 /// trials.csv: row,seed,mode,outcome,success,expected,stop_altitude_m,reason
 std::string campaignCsv(const CampaignResult& r);
+/// agreement.csv (with --compare): row,seed,seq,altitude_m,truth_safe,truth_textured,this,this_reason,
+/// compared,compared_reason, one line per frame the two graphs decided differently.
+std::string agreementCsv(const CampaignResult& r);
 /// Per-row plot: filtered homography error and worst footprint slope against altitude, every trial.
 cv::Mat campaignPlot(const CampaignResult& r, size_t row);
 
-/// Writes report.md, trials.csv, <row>_plot.png and <row>_overlay.png (when a snapshot exists) into
+/// Writes report.md, trials.csv, agreement.csv (with --compare), <row>_plot.png and <row>_overlay.png (when a snapshot exists) into
 /// out_dir (created). Throws InputError when it cannot write.
 void writeCampaignReport(const CampaignResult& r, const std::string& out_dir, const std::string& command_line);
 
