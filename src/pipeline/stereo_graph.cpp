@@ -593,10 +593,8 @@ void StereoGraph::build() {
 }
 
 void StereoGraph::submitImu(const ImuSample& s) {
-  // The filter runs here, on the caller's thread (a few microseconds a sample): the attitude at a
-  // frame's time is then known before the frame enters the graph. As a graph node its updates
-  // queued behind the match and homography tasks when both workers were busy, and live frames
-  // found no attitude ("no IMU sample for 35 ms") although the samples had arrived.
+  // The filter runs here, on the caller's thread (microseconds a sample), so a frame's attitude is
+  // known before the frame enters the graph: as a graph node it queued behind busy workers.
   mon_.imu_samples.fetch_add(1);
   const std::lock_guard<std::mutex> lock(imu_mu_);
   const int64_t t0 = steadyNowNs();
