@@ -5,7 +5,11 @@
 
 #include "cli_util.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <iostream>
@@ -14,18 +18,49 @@
 
 #include "lz/capture/aravis_camera.hpp"
 #include "lz/core/error.hpp"
+#include "lz/core/time.hpp"
+#include "lz/pipeline/decision_outputs.hpp"
 #include "lz/pipeline/flight_recorder.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/heap_policy.hpp"
+#include "lz/pipeline/log_output.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
 
 namespace {
 std::atomic<bool> g_interrupted{false};
 void onSignal(int) { g_interrupted.store(true); }
+
+/// Descriptors 0-2 that the parent closed are opened on /dev/null, so that no file this process
+/// opens later (the flight log) takes their number and receives another output's lines.
+void keepStandardDescriptors() {
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    const int n = ::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);  // the lowest free number: fd
+    if (n >= 0 && n != fd) {
+      ::dup2(n, fd);
+      ::close(n);
+    }
+  }
+}
+
+/// SIGINT, SIGTERM and SIGHUP end a run cleanly (the summary, the flight log's end line); SIGPIPE is
+/// ignored, so a stdout reader that leaves ends that output alone (EPIPE), not the process.
+void installSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+  struct sigaction ign {};
+  ign.sa_handler = SIG_IGN;
+  sigemptyset(&ign.sa_mask);
+  ::sigaction(SIGPIPE, &ign, nullptr);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  keepStandardDescriptors();
+  installSignals();
   CLI::App app{
       "lz-pipeline: decides LAND / ABORT / UNKNOWN for the ground under a descending drone, from stereo + IMU,\n"
       "through a bounded oneTBB flow graph with a decision deadline. Decisions go to stdout as JSON lines\n"
@@ -124,11 +159,18 @@ int main(int argc, char** argv) {
                   << "kept as " << recorder->rotatedTo() << std::endl;
       }
     }
-    uint64_t flight_errors = 0;
+    // Every output on a thread of its own: the decision path never waits for stdout, the disk or
+    // stderr (lz/pipeline/decision_outputs.hpp, log_output.hpp).
+    lz::pipeline::LogOutput log_out(STDERR_FILENO);
+    lz::pipeline::DecisionOutputsConfig out_cfg;
+    out_cfg.stdout_fd = STDOUT_FILENO;
+    out_cfg.recorder = recorder.get();
+    out_cfg.deadline_ns = cfg.runtime.deterministic ? 0 : lz::msToNs(cfg.runtime.decision_deadline_ms);
+    out_cfg.lossless = cfg.runtime.deterministic;
+    out_cfg.faults = cfg.faults;
+    out_cfg.log = [&log_out](const std::string& m) { log_out.line("lz: " + m); };
+    lz::pipeline::DecisionOutputs outputs(out_cfg);
     lz::pipeline::PipelineRunner runner(cfg);
-    // Ctrl-C / SIGTERM end a live run cleanly (the summary is still printed).
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
     std::atomic<bool> run_done{false};
     std::thread stopper([&] {
       while (!run_done.load()) {
@@ -148,22 +190,14 @@ int main(int argc, char** argv) {
       }
     } join_stopper{run_done, stopper};
     const auto result = runner.run(
-        *source,
-        [&](const lz::pipeline::DecisionRecord& r) {
-          const std::string line = lz::pipeline::toJsonLine(r);
-          std::cout << line << '\n';
-          if (!recorder) return;
-          try {
-            recorder->append(line);
-          } catch (const std::exception& e) {  // disk full: the decision stream goes on
-            if (flight_errors++ == 0) std::cerr << "lz: flight log: " << e.what() << std::endl;
-          }
-        },
-        &std::cerr);
-    std::cout.flush();
+        *source, [&outputs](const lz::pipeline::DecisionRecord& r) { outputs.write(r); }, log_out.fn());
+    // The end: the outputs write what they hold (a stalled one at most 2 s), the flight log gets its
+    // end line, then the summary goes to stderr.
+    outputs.close();
     if (recorder) recorder->close();
-    std::cerr << result.summary;
-    if (recorder) std::cerr << "flight log: " << recorder->lines() << " lines, " << flight_errors << " write errors\n";
+    log_out.close();
+    std::cerr << result.summary << outputs.summary();
+    if (recorder) std::cerr << "flight log: " << recorder->lines() << " lines\n";
     return 0;
   } catch (const lz::InputError& e) {
     std::cerr << "lz-pipeline: error: " << e.what() << std::endl;

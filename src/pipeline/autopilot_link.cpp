@@ -56,6 +56,7 @@ void AutopilotLink::start(Hooks hooks) {
   stop_.store(false);
   rx_ = std::thread([this] { rxLoop(); });
   tx_ = std::thread([this] { txLoop(); });
+  if (!det_) pub_ = std::thread([this] { pubLoop(); });
 }
 
 void AutopilotLink::stop() {
@@ -64,18 +65,43 @@ void AutopilotLink::stop() {
     stop_.store(true);
   }
   cv_.notify_all();
+  {
+    std::lock_guard<std::mutex> lock(box_mu_);  // the publish thread sees it, never misses the wake-up
+  }
+  box_cv_.notify_all();
+  if (pub_.joinable()) pub_.join();
   if (rx_.joinable()) rx_.join();
   if (tx_.joinable()) tx_.join();
+}
+
+void AutopilotLink::pubLoop() {
+  std::unique_lock<std::mutex> lock(box_mu_);
+  for (;;) {
+    box_cv_.wait(lock, [&] { return box_full_ || stop_.load(); });
+    if (!box_full_) return;  // stopped, nothing left to send
+    const DecisionRecord r = box_;
+    box_full_ = false;
+    lock.unlock();
+    publishNow(r);
+    pub_latency_.add(nsToMs(steadyNowNs() - (r.seq >= 0 ? r.t_ns : r.emit_ns)));
+    lock.lock();
+  }
 }
 
 template <class M>
 void AutopilotLink::sendMessage(const M& m) {
   std::lock_guard<std::mutex> lock(tx_mu_);
   const auto bytes = mavlink::frameOf(m, tx_seq_++, static_cast<uint8_t>(cfg_.system_id), static_cast<uint8_t>(cfg_.component_id));
-  if (transport_->send(bytes.data(), bytes.size())) {
+  const int64_t now = steadyNowNs();
+  const bool stalled = stall_to_ns_ > stall_from_ns_ && now >= stall_from_ns_ && now < stall_to_ns_;
+  if (!stalled && transport_->send(bytes.data(), bytes.size())) {
     ++tx_frames_;
+    last_tx_ok_ns_.store(now);
+    tx_fail_since_ns_.store(0);
   } else {
     ++tx_failed_;
+    // Only once the autopilot was reached: udpin refuses every send until its first datagram.
+    if (last_tx_ok_ns_.load() != 0 && tx_fail_since_ns_.load() == 0) tx_fail_since_ns_.store(now);
   }
 }
 
@@ -286,6 +312,10 @@ std::string AutopilotLink::healthAt(int64_t now) const {
   if (hb == 0) return "no autopilot heartbeat yet";
   const double hb_age_ms = nsToMs(now - hb);
   if (hb_age_ms > cfg_.heartbeat_timeout_ms) return fmt::format("autopilot heartbeat lost ({:.0f} ms)", hb_age_ms);
+  const int64_t fail_since = tx_fail_since_ns_.load();
+  if (fail_since != 0 && nsToMs(now - fail_since) > cfg_.heartbeat_timeout_ms) {
+    return fmt::format("nothing sent for {:.0f} ms (the link does not drain)", nsToMs(now - fail_since));
+  }
   if (timesync_ && !sync_.valid()) return "no time sync with the autopilot yet";
   // Deterministic mode judges the IMU by its data (takeImuUpTo), not by the wall clock.
   if (imuFromAutopilot() && !det_) {
@@ -381,6 +411,20 @@ void AutopilotLink::txLoop() {
 }
 
 void AutopilotLink::publish(const DecisionRecord& r) {
+  if (det_ || !pub_.joinable()) {
+    publishNow(r);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(box_mu_);
+    if (box_full_) pub_replaced_.fetch_add(1);
+    box_ = r;
+    box_full_ = true;
+  }
+  box_cv_.notify_one();
+}
+
+void AutopilotLink::publishNow(const DecisionRecord& r) {
   const int64_t now = steadyNowNs();
   std::lock_guard<std::mutex> lock(pub_mu_);
   const int value = valueOf(r.decision);
@@ -519,7 +563,15 @@ std::string AutopilotLink::summary() const {
       rx_ack_, rx_other_, rx_foreign_, ps.garbage_bytes, ps.bad_crc, ps.unknown_id, ps.bad_length, imu_unmapped_,
       imu_queue_drops_, txf, txe, decisions, texts, cs.commands, cs.sent, cs.retries, cs.accepted, cs.refused,
       cs.failed, cs.last_ack_ms, sync_.valid() ? "valid" : "none", 1e-6 * static_cast<double>(sync_.offsetNs()),
-      sync_.lastRttMs());
+      sync_.lastRttMs()) + publishLine();
+}
+
+std::string AutopilotLink::publishLine() const {
+  if (det_) return "";
+  const auto l = pub_latency_.summary();
+  return fmt::format("output mavlink: {} decisions sent, {} replaced by a newer one before sending; capture -> out p50 "
+                     "{:.2f} ms, p99 {:.2f}, max {:.2f}\n",
+                     l.count, pub_replaced_.load(), l.p50_ms, l.p99_ms, l.max_ms);
 }
 
 }  // namespace lz::pipeline

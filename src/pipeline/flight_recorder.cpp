@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <thread>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -58,7 +60,13 @@ FlightRecorder::FlightRecorder(const FlightRecorderConfig& cfg) : cfg_(cfg) {
   if (!rotated_to_.empty()) start["previous"] = {{"path", rotated_to_}, {"crashed", previous_crashed_}};
   std::lock_guard<std::mutex> lock(mu_);
   writeLocked(start.dump());
+  syncLocked();
+}
+
+void FlightRecorder::syncLocked() {
   ::fdatasync(fd_);
+  const double extra = extra_sync_ms_.load();
+  if (extra > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(extra * 1000)));
   ++syncs_;
   last_sync_ns_ = steadyNowNs();
 }
@@ -92,19 +100,14 @@ void FlightRecorder::append(const std::string& line) {
   if (fd_ < 0) return;
   writeLocked(line);
   const int64_t now = steadyNowNs();
-  if (static_cast<double>(now - last_sync_ns_) >= cfg_.fsync_interval_ms * 1e6) {
-    ::fdatasync(fd_);
-    ++syncs_;
-    last_sync_ns_ = now;
-  }
+  if (static_cast<double>(now - last_sync_ns_) >= cfg_.fsync_interval_ms * 1e6) syncLocked();
 }
 
 void FlightRecorder::close() {
   std::lock_guard<std::mutex> lock(mu_);
   if (fd_ < 0) return;
   writeLocked(nlohmann::json{{"event", "end"}, {"t_ns", steadyNowNs()}, {"lines", lines_ + 1}}.dump());
-  ::fdatasync(fd_);
-  ++syncs_;
+  syncLocked();
   ::close(fd_);
   fd_ = -1;
 }

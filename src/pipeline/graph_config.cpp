@@ -265,6 +265,10 @@ void bindAll(ConfigBinder& b, GraphConfig& g) {
     c.field("clock_backwards_s", f.clock_backwards_s, 0.001, 3600, "clock_backwards: sensor time steps back this far");
     c.field("from_s", f.from_s, 0, 1e6, "window start: sensor time after the first event (s)");
     c.field("to_s", f.to_s, 0, 1e6, "window end (s)");
+    c.field("stdout_stall_ms", f.stdout_stall_ms, 0, 3600000, "stdout takes no line for this long, once, at from_s (0 = off)");
+    c.field("log_sync_ms", f.log_sync_ms, 0, 60000, "each flight-log fdatasync in the window is this much slower (0 = off)");
+    c.field("log_enospc", f.log_enospc, "flight-log writes in the window fail with ENOSPC (a full disk)");
+    c.field("serial_stall_ms", f.serial_stall_ms, 0, 3600000, "the autopilot link sends nothing for this long, once, at from_s (0 = off)");
   });
   b.section("outputs", [&](ConfigBinder& c) {
     c.field("overlay_dir", g.outputs.overlay_dir, "overlay PNG folder (\"\" = off)");
@@ -331,7 +335,8 @@ void finalizeGraphConfig(GraphConfig& g) {
   if (g.matcher.region.coarse_scale != 2 && g.matcher.region.coarse_scale != 4) {
     throw InputError(f, "matcher.region_coarse_scale", fmt::format("expected 2 or 4, got {}", g.matcher.region.coarse_scale));
   }
-  if (g.faults.to_s <= g.faults.from_s && g.faults.frame != "clock_backwards" && g.faults.active()) {
+  if (g.faults.to_s <= g.faults.from_s && g.faults.frame != "clock_backwards" &&
+      (g.faults.active() || g.faults.log_sync_ms > 0 || g.faults.log_enospc)) {
     throw InputError(f, "faults.to_s", fmt::format("expected a window end after faults.from_s ({}), got {}", g.faults.from_s,
                                                    g.faults.to_s));
   }

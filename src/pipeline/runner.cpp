@@ -7,6 +7,8 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 #include "lz/capture/aravis_stereo_source.hpp"
@@ -55,6 +57,17 @@ std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg) {
 PipelineRunner::PipelineRunner(const GraphConfig& cfg) : cfg_(cfg) {}
 
 RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& writer, std::ostream* log) {
+  LogFn fn;
+  if (log) {
+    fn = [log, mu = std::make_shared<std::mutex>()](const std::string& s) {
+      std::lock_guard<std::mutex> lock(*mu);
+      *log << s << std::endl;
+    };
+  }
+  return run(source, writer, fn);
+}
+
+RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& writer, const LogFn& log) {
   const StereoCalibration calib = cfg_.calibration.path.empty() || cfg_.source.type == "euroc"
                                       ? source.calibration()
                                       : io::readAnyStereoCalibration(cfg_.calibration.path);
@@ -63,11 +76,16 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   // The autopilot link (mavlink.enabled) hears every decision after the caller's writer.
   std::unique_ptr<AutopilotLink> link;
   if (cfg_.mavlink.enabled) link = std::make_unique<AutopilotLink>(cfg_.mavlink, cfg_.file, det);
+  if (link && cfg_.faults.serial_stall_ms > 0) {
+    link->injectSendStall(steadyNowNs() + static_cast<int64_t>(cfg_.faults.from_s * 1e9),
+                          static_cast<int64_t>(cfg_.faults.serial_stall_ms * 1e6));
+  }
   DecisionWriter sink_writer = writer;
   if (link) {
+    // The autopilot first: it acts on the decision, the other outputs record it.
     sink_writer = [&writer, l = link.get()](const DecisionRecord& r) {
-      if (writer) writer(r);
       l->publish(r);
+      if (writer) writer(r);
     };
   }
   DecisionSink sink(deadline_ns, msToNs(cfg_.runtime.heartbeat_ms), mon_, sink_writer);
@@ -89,7 +107,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   std::unique_ptr<ArenaPinning> pinning;
   if (!det && cfg_.runtime.pin_threads) {
     pinning = std::make_unique<ArenaPinning>(arena);
-    if (log) *log << "lz: runtime.pin_threads: " << pinning->describe(cfg_.runtime.threads) << std::endl;
+    if (log) log("lz: runtime.pin_threads: " + pinning->describe(cfg_.runtime.threads));
   }
   std::unique_ptr<StereoGraph> graph;
   arena.execute([&] { graph = std::make_unique<StereoGraph>(cfg_, calib, mon_, sink); });
@@ -118,11 +136,11 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       }
       hooks.health = [&sink](const std::string& why) { sink.setOverride(why.empty() ? "" : AutopilotLink::kReason); };
     }
-    if (log) hooks.log = [log](const std::string& m) { *log << "lz: " << m << std::endl; };
+    if (log) hooks.log = [log](const std::string& m) { log("lz: " + m); };
     // Unhealthy until its first check says otherwise: nothing lands before the autopilot is heard.
     if (!det) sink.setOverride(AutopilotLink::kReason);
     link->start(std::move(hooks));
-    if (log) *log << "lz: mavlink " << link->describe() << std::endl;
+    if (log) log("lz: mavlink " + link->describe());
   }
   // Deterministic mode with the link: before each frame, the autopilot's samples up to its time go
   // in (waiting for them), and the link's health at that moment decides the override.
@@ -142,7 +160,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     }
     std::string why = link->health();
     if (!ok && why.empty()) why = "no autopilot data up to the frame's time within mavlink.sync_wait_ms";
-    if (!why.empty() && log) *log << "lz: mavlink: " << why << std::endl;
+    if (!why.empty() && log) log("lz: mavlink: " + why);
     sink.setOverride(why.empty() ? "" : AutopilotLink::kReason);
   };
 
@@ -192,8 +210,8 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   std::string last_bad;  // the last bad frame's reason while faulted (same owner)
   uint64_t faults = 0;
   if (log) {
-    source.setLog([log](const std::string& m) { *log << "lz: " << m << std::endl; });
-    mon_.setLog([log](const std::string& m) { *log << "lz: " << m << std::endl; });  // node exceptions, 1/s per node
+    source.setLog([log](const std::string& m) { log("lz: " + m); });
+    mon_.setLog([log](const std::string& m) { log("lz: " + m); });  // node exceptions, 1/s per node
   }
   const bool live = source.live();
   // Hands one event to the graph. Never blocks on graph work.
@@ -212,7 +230,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         mon_.bad_frames.fetch_add(1);
         if (!faulted || bad != last_bad) {
           sink.setFault(bad);
-          if (log) *log << "lz: " << bad << std::endl;
+          if (log) log("lz: " + bad);
         }
         last_bad = bad;
         faulted = true;
@@ -222,7 +240,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         sink.clearFault();
         faulted = false;
         last_bad.clear();
-        if (log) *log << "lz: source delivers again, fault cleared" << std::endl;
+        if (log) log("lz: source delivers again, fault cleared");
       }
       if (link && det) autopilotBeforeFrame(ev.t_sensor_ns);
       graph->admission().offer(toFrame(ev));
@@ -231,10 +249,10 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
       ++faults;
       faulted = true;
       sink.setFault(kCameraFault);
-      if (log) *log << "lz: camera fault: " << ev.error << std::endl;
+      if (log) log("lz: camera fault: " + ev.error);
     } else {
       mon_.bad_frames.fetch_add(1);
-      if (log) *log << "lz: skipped bad frame: " << ev.error << std::endl;
+      if (log) log("lz: skipped bad frame: " + ev.error);
     }
   };
 
@@ -267,11 +285,10 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
         while (!stats.done.load()) {
           stats.cv.wait_for(lock, std::chrono::microseconds(static_cast<int64_t>(cfg_.runtime.stats_period_ms * 1000)));
           if (stats.done.load()) break;
-          *log << mon_.liveLine(nsToS(steadyNowNs() - t_start)) << std::endl;
+          log(mon_.liveLine(nsToS(steadyNowNs() - t_start)));
           if (live) {
             const auto e = entry_.summary();
-            *log << source.statsLine()
-                 << fmt::format(" | buffer->graph p50 {:.2f} ms p99 {:.2f} ms", e.p50_ms, e.p99_ms) << std::endl;
+            log(source.statsLine() + fmt::format(" | buffer->graph p50 {:.2f} ms p99 {:.2f} ms", e.p50_ms, e.p99_ms));
           }
         }
       });
@@ -331,8 +348,8 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   if (link) link->stop();
   arena.execute([&] { graph.reset(); });
   if (pinning && pinning->failures() > 0 && log) {
-    *log << "lz: warning: runtime.pin_threads: the kernel refused " << pinning->failures() << " of "
-         << pinning->failures() + pinning->pins() << " pins (those threads ran unpinned)" << std::endl;
+    log(fmt::format("lz: warning: runtime.pin_threads: the kernel refused {} of {} pins (those threads ran unpinned)",
+                    pinning->failures(), pinning->failures() + pinning->pins()));
   }
   result.elapsed_s = nsToS(steadyNowNs() - t_start);
   result.summary = mon_.summary(result.elapsed_s);

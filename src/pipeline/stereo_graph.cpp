@@ -26,6 +26,9 @@ using tbb::flow::continue_msg;
 using tbb::flow::serial;
 using tbb::flow::unlimited;
 
+/// Live overlays queued before the oldest is dropped: a few frames (each holds its images).
+constexpr size_t kOverlayQueue = 4;
+
 FrameHeader headerOf(const StereoFrame& f) {
   FrameHeader h;
   h.seq = f.seq;
@@ -127,7 +130,23 @@ StereoGraph::StereoGraph(const GraphConfig& cfg, const StereoCalibration& calib,
   if (cfg_.runtime.warm_up == "always" || (cfg_.runtime.warm_up == "live" && !cfg_.runtime.deterministic)) warmUp();
 }
 
-StereoGraph::~StereoGraph() { waitForAll(); }
+StereoGraph::~StereoGraph() {
+  waitForAll();
+  if (overlay_out_) overlay_out_->close();  // the queued overlays are written (a stalled disk: 2 s at most)
+}
+
+void StereoGraph::writeOverlay(const VerdictMsg& in) {
+  const int64_t t0 = steadyNowNs();
+  mon_.enter(Stage::Overlay);
+  try {
+    const cv::Mat img =
+        terrain::drawOverlay(*in.left_rect, *in.grid, *in.verdict, rectifier_->geometry().K, in.R_level_rect);
+    cv::imwrite(fmt::format("{}/overlay_{:06d}.png", cfg_.outputs.overlay_dir, in.hdr.seq), img);
+  } catch (const std::exception&) {
+    mon_.error(Stage::Overlay);
+  }
+  mon_.leave(Stage::Overlay, nsToMs(steadyNowNs() - t0));
+}
 
 void StereoGraph::waitForAll() {
   g_.wait_for_all();
@@ -505,6 +524,12 @@ void StereoGraph::build() {
         return continue_msg();
       });
 
+  if (!cfg_.outputs.overlay_dir.empty() && !cfg_.runtime.deterministic) {
+    overlay_out_ = std::make_unique<OutputThread<VerdictMsg>>("overlay", kOverlayQueue, [this](VerdictMsg& in, uint64_t) {
+      writeOverlay(in);
+      return true;
+    });
+  }
   overlay_ = std::make_unique<tbb::flow::function_node<VerdictMsg, continue_msg, tbb::flow::rejecting>>(
       g_, serial, [this](const VerdictMsg& in) {
         const lz::TsanHandoffScope handoff;
@@ -512,16 +537,11 @@ void StereoGraph::build() {
         if (overlay_count_.fetch_add(1) % static_cast<uint64_t>(cfg_.outputs.overlay_every) != 0) {
           return continue_msg();
         }
-        const int64_t t0 = steadyNowNs();
-        mon_.enter(Stage::Overlay);
-        try {
-          const cv::Mat img = terrain::drawOverlay(*in.left_rect, *in.grid, *in.verdict, rectifier_->geometry().K,
-                                                   in.R_level_rect);
-          cv::imwrite(fmt::format("{}/overlay_{:06d}.png", cfg_.outputs.overlay_dir, in.hdr.seq), img);
-        } catch (const std::exception&) {
-          mon_.error(Stage::Overlay);
+        if (overlay_out_) {
+          overlay_out_->push(in);  // the shared images only: the drawing and the disk are the thread's
+        } else {
+          writeOverlay(in);
         }
-        mon_.leave(Stage::Overlay, nsToMs(steadyNowNs() - t0));
         return continue_msg();
       });
 

@@ -12,8 +12,13 @@
 //       the autopilot) no sample for imu_timeout_ms, makes the link unhealthy: the runner turns
 //       every decision into ABORT "autopilot" until it is healthy again. It starts unhealthy: no
 //       LAND before the autopilot is heard.
-// Threads: a receive thread and a send thread of its own (never TBB tasks). publish() may be called
-// from any thread (the decision sink calls it under its lock) and never blocks on the link.
+// Threads: a receive thread, a send thread and (live) a publish thread of its own (never TBB tasks).
+// publish() may be called from any thread (the decision sink calls it under its lock): live, it
+// leaves the decision in a one-slot mailbox for the publish thread (the newest wins: after a stall
+// the autopilot gets the newest decision, never a backlog) and returns; deterministic, it sends at
+// once. Nothing here writes to stdout or stderr: events go to Hooks::log, which must not block.
+// Health also fails when nothing could be sent for heartbeat_timeout_ms after the autopilot was
+// reached (a serial port that stops draining).
 #include <Eigen/Geometry>
 
 #include <atomic>
@@ -35,6 +40,7 @@
 #include "lz/mavlink/time_sync.hpp"
 #include "lz/mavlink/transport.hpp"
 #include "lz/pipeline/decision_sink.hpp"
+#include "lz/pipeline/latency_monitor.hpp"
 
 namespace lz::pipeline {
 
@@ -90,6 +96,16 @@ class AutopilotLink {
 
   /// A decision for the autopilot. Any thread; never blocks on the link.
   void publish(const DecisionRecord& r);
+  /// Fault injection (faults.serial_stall_ms): from steady time from_ns, for for_ns, every send is
+  /// refused as by a port that stopped draining. Before start().
+  void injectSendStall(int64_t from_ns, int64_t for_ns) {
+    stall_from_ns_ = from_ns;
+    stall_to_ns_ = from_ns + for_ns;
+  }
+  /// Live: capture -> the decision's LZ_SAFE handed to the transport (ms), and the decisions the
+  /// mailbox replaced before they were sent.
+  LatencySeries::Summary publishLatency() const { return pub_latency_.summary(); }
+  uint64_t publishReplaced() const { return pub_replaced_.load(); }
 
   /// True when the source's own IMU samples are not used (they come from the autopilot).
   bool imuFromAutopilot() const { return imu_msgid_ != kNoMessage || autopilot_attitude_; }
@@ -125,6 +141,9 @@ class AutopilotLink {
  private:
   void rxLoop();
   void txLoop();
+  void pubLoop();
+  void publishNow(const DecisionRecord& r);
+  std::string publishLine() const;  // the publish output's line of summary() ("" deterministic)
   void handle(const mavlink::Frame& f);
   template <class M>
   void sendMessage(const M& m);
@@ -152,7 +171,17 @@ class AutopilotLink {
   Hooks hooks_;
   const int64_t t0_ns_;
   std::atomic<bool> stop_{false};
-  std::thread rx_, tx_;
+  std::thread rx_, tx_, pub_;
+  // The publish mailbox (live): the newest decision not yet sent.
+  std::mutex box_mu_;
+  std::condition_variable box_cv_;
+  DecisionRecord box_;
+  bool box_full_ = false;
+  std::atomic<uint64_t> pub_replaced_{0};
+  LatencySeries pub_latency_;
+  int64_t stall_from_ns_ = 0, stall_to_ns_ = 0;  // injectSendStall (0, 0 = none)
+  std::atomic<int64_t> last_tx_ok_ns_{0};        // the last send the transport took
+  std::atomic<int64_t> tx_fail_since_ns_{0};     // first refused send since then (0 = none)
 
   // Lock order: pub_mu_ before tx_mu_; mu_ alone. No hook is called with any of them held.
   mutable std::mutex tx_mu_;  // the sequence number, the command sender and the tx counters

@@ -21,8 +21,17 @@ struct FaultConfig {
   double clock_backwards_s = 1;       ///< clock_backwards: sensor time steps back this far at from_s, once (s)
   double from_s = 1;                  ///< window start: seconds of sensor time after the first event
   double to_s = 2;                    ///< window end (s); clock_backwards ignores it
+  // The outputs' faults (lz/pipeline/decision_outputs.hpp, autopilot_link.hpp); their window is
+  // from_s..to_s after the first decision, on the steady clock.
+  double stdout_stall_ms = 0;         ///< stdout stops taking lines this long, once, at from_s (0 = off): a reader that stopped
+  double log_sync_ms = 0;             ///< each flight-log fdatasync in the window takes this much longer (0 = off): a slow SD card
+  bool log_enospc = false;            ///< flight-log writes in the window fail with ENOSPC: a full disk
+  double serial_stall_ms = 0;         ///< the autopilot link's sends stop this long, once, at from_s (0 = off): a port that stops draining
 
+  /// A fault the source applies (stage, IMU, frame).
   bool active() const { return stage != "none" || imu != "none" || frame != "none"; }
+  /// A fault an output applies.
+  bool outputActive() const { return stdout_stall_ms > 0 || log_sync_ms > 0 || log_enospc || serial_stall_ms > 0; }
 };
 
 /// Wraps a source and applies the IMU and frame faults of cfg; marks the frames in the window for

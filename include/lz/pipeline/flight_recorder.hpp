@@ -10,6 +10,7 @@
 //    left without its "end" line) is rotated to path.1 (path.1 -> path.2, ..., up to keep).
 // The first line is {"event":"start",...}, the last {"event":"end",...} after close().
 // Thread-safe (one mutex); never exits; errors are lz::InputError naming the file.
+#include <atomic>
 #include <cstdint>
 #include <mutex>
 #include <string>
@@ -40,13 +41,19 @@ class FlightRecorder {
 
   uint64_t lines() const;
   uint64_t syncs() const;
+  /// Fault injection (faults.log_sync_ms): every fdatasync from now on takes this much longer (0 =
+  /// none). Any thread.
+  void setExtraSyncDelayMs(double ms) { extra_sync_ms_.store(ms); }
+  const std::string& path() const { return cfg_.path; }
   /// Where a previous log was rotated to ("" = there was none); whether it lacked its end line.
   const std::string& rotatedTo() const { return rotated_to_; }
   bool previousCrashed() const { return previous_crashed_; }
 
  private:
   void writeLocked(const std::string& line);
+  void syncLocked();
   FlightRecorderConfig cfg_;
+  std::atomic<double> extra_sync_ms_{0};
   mutable std::mutex mu_;
   int fd_ = -1;
   uint64_t lines_ = 0, syncs_ = 0;

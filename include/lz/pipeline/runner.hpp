@@ -5,7 +5,9 @@
 //    line on stderr every runtime.stats_period_ms.
 //  - Deterministic mode: one thread; each event is pushed and the graph drained before the next, no
 //    deadlines. Replay and simulation give identical decisions.
+#include <functional>
 #include <memory>
+#include <string>
 #include <ostream>
 
 #include "lz/capture/source.hpp"
@@ -14,6 +16,9 @@
 #include "lz/pipeline/latency_monitor.hpp"
 
 namespace lz::pipeline {
+
+/// One log line (no trailing newline); called from several threads.
+using LogFn = std::function<void(const std::string&)>;
 
 struct RunResult {
   double elapsed_s = 0;          ///< from the first event to the last decision
@@ -33,8 +38,14 @@ std::unique_ptr<capture::Source> makeSource(const GraphConfig& cfg);
 class PipelineRunner {
  public:
   explicit PipelineRunner(const GraphConfig& cfg);
-  /// Runs to the end of the source. writer gets every decision, in order, on the sink's lock.
-  /// log (may be null) gets the live stats lines. Throws lz::InputError for a bad calibration.
+  /// Runs to the end of the source. writer gets every decision, in order, on the sink's lock: it
+  /// must not wait for I/O (lz/pipeline/decision_outputs.hpp queues it for threads of their own).
+  /// log (may be empty) gets the live stats and the warnings, one line per call, from several
+  /// threads: it must be thread-safe and must not block (lz/pipeline/log_output.hpp). Throws
+  /// lz::InputError for a bad calibration.
+  RunResult run(capture::Source& source, const DecisionWriter& writer, const LogFn& log);
+  /// As above, the lines written to *log (may be null) under a lock: for tools and tests, where a
+  /// slow log may slow the run.
   RunResult run(capture::Source& source, const DecisionWriter& writer, std::ostream* log);
   const LatencyMonitor& monitor() const { return mon_; }
   /// For setting up outputs before run() (e.g. monitor().setTrace()).

@@ -33,6 +33,7 @@
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/latency_monitor.hpp"
 #include "lz/pipeline/messages.hpp"
+#include "lz/pipeline/output_thread.hpp"
 #include "lz/mono/homography_cue.hpp"
 #include "lz/stereo/cloud_builder.hpp"
 #include "lz/stereo/disparity_band.hpp"
@@ -134,6 +135,13 @@ class StereoGraph {
   imu::AttitudeBuffer attitude_;
   std::atomic<int> imu_queued_{0};
   std::atomic<uint64_t> overlay_count_{0};
+  /// Draws and writes one overlay PNG (outputs.overlay_dir); counts an error on Stage::Overlay.
+  void writeOverlay(const VerdictMsg& in);
+  /// Live: the overlays are drawn and written on a thread of their own (a PNG is 20-30 ms of a
+  /// core and a disk that may stall), behind a queue of a few frames that drops the oldest.
+  /// Deterministic: null, the overlay node writes each one itself (every frame, in order).
+  /// Declared before the graph, so that the nodes that push to it go first.
+  std::unique_ptr<OutputThread<VerdictMsg>> overlay_out_;
 
   tbb::flow::graph g_;
   std::unique_ptr<FrameIn> frame_in_;
