@@ -49,8 +49,10 @@ lz_module(mavlink DEPS lz_core)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ARAVIS REQUIRED IMPORTED_TARGET aravis-0.8)  # needs libusb-1.0-0-dev for its .pc file
 lz_module(capture DEPS lz_core lz_io lz_sim TBB::tbb PkgConfig::ARAVIS opencv_videoio opencv_imgproc)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)  # sd_notify: the onboard service's READY and watchdog
 lz_module(pipeline DEPS lz_core lz_io lz_sim lz_capture lz_imu lz_stereo lz_terrain lz_mono lz_fusion lz_mavlink
-                        TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs)
+                        TBB::tbb yaml-cpp nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs
+                        PkgConfig::SYSTEMD)
 # The built-in graph (every app without --graph) is graphs/sim-descent.yaml, compiled in, so that the
 # two cannot drift apart; an edit of the file re-runs CMake.
 set(LZ_BUILT_IN_GRAPH ${PROJECT_SOURCE_DIR}/graphs/sim-descent.yaml)
@@ -60,6 +62,18 @@ configure_file(cmake/built_in_graph.cpp.in ${PROJECT_BINARY_DIR}/generated/built
 target_sources(lz_pipeline PRIVATE ${PROJECT_BINARY_DIR}/generated/built_in_graph.cpp)
 
 add_subdirectory(src/apps)
+
+# cmake --install: the apps, the graph files (their calibrations beside them, as the files refer to
+# them) and the onboard service's systemd unit, in the usual places under the prefix.
+include(GNUInstallDirs)
+install(TARGETS lz-pipeline lz-sim lz-eval lz-calibrate lz-profile RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lz/graphs)
+set(LZ_INSTALL_BINDIR ${CMAKE_INSTALL_FULL_BINDIR})
+set(LZ_INSTALL_GRAPHS_DIR ${CMAKE_INSTALL_FULL_DATADIR}/lz/graphs)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+set(LZ_INSTALL_DOCDIR ${CMAKE_INSTALL_FULL_DOCDIR})
+configure_file(packaging/lz-pipeline.service.in ${PROJECT_BINARY_DIR}/packaging/lz-pipeline.service @ONLY)
+install(FILES ${PROJECT_BINARY_DIR}/packaging/lz-pipeline.service DESTINATION lib/systemd/system)
 
 if(LZ_BUILD_TESTS)
   enable_testing()

@@ -16,14 +16,8 @@ if [ ${#targets[@]} -eq 0 ]; then
   targets=()
   for f in tests/fuzz/*_fuzz.cpp; do n=$(basename "$f" _fuzz.cpp); targets+=("$n"); done
 fi
-# LZ_BUILD_BUDGET_S (set by .ci/run): a build longer than that (a cold compiler cache) is skipped.
-rc=0
-timeout "${LZ_BUILD_BUDGET_S:-0}" cmake --build build-fuzz -j "$(nproc)" --target $(printf 'lz_fuzz_%s ' "${targets[@]}") || rc=$?
-if [ "$rc" -eq 124 ]; then
-  echo "fuzz.sh: SKIPPED: the build took longer than LZ_BUILD_BUDGET_S=$LZ_BUILD_BUDGET_S s (cold compiler cache); no target ran."
-  exit 0
-fi
-[ "$rc" -eq 0 ] || exit "$rc"
+# Built whole, however cold the compiler cache: a fuzz stage that did not run is a failure, not a pass.
+cmake --build build-fuzz -j "$(nproc)" --target $(printf 'lz_fuzz_%s ' "${targets[@]}")
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1" UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 status=0
 for n in "${targets[@]}"; do

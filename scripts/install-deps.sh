@@ -7,6 +7,7 @@ PKGS=(
   libtbb-dev libopencv-dev libopencv-contrib-dev libeigen3-dev libfmt-dev
   libaravis-dev aravis-tools aravis-tools-cli libusb-1.0-0-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
+  libsystemd-dev  # sd_notify for the onboard service (packaging/lz-pipeline.service)
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   opencv-doc
 )

@@ -13,19 +13,9 @@ case "$kind" in asan | tsan) ;; *) echo "sanitize.sh: expected asan or tsan, got
 export CCACHE_BASEDIR="$PWD" CCACHE_NOHASHDIR=1
 start=$(date +%s)
 cmake --preset "$kind" >/dev/null
-# LZ_BUILD_BUDGET_S (set by .ci/run): a build longer than that (a cold compiler cache) is skipped.
-if [ -n "${LZ_BUILD_BUDGET_S:-}" ]; then
-  rc=0
-  timeout "$LZ_BUILD_BUDGET_S" cmake --build --preset "$kind" -j "$(nproc)" || rc=$?
-  if [ "$rc" -eq 124 ]; then
-    echo "sanitize.sh $kind: SKIPPED: the build took longer than LZ_BUILD_BUDGET_S=$LZ_BUILD_BUDGET_S s (cold compiler cache);"
-    echo "sanitize.sh $kind: what it compiled is cached, so the next run gets further. No test ran."
-    exit 0
-  fi
-  [ "$rc" -eq 0 ] || exit "$rc"
-else
-  cmake --build --preset "$kind" -j "$(nproc)"
-fi
+# Every stage builds and runs whole: a build that a cold compiler cache makes long is still built
+# (CI's 90 minutes hold three cold builds on 2 cores; the README gives the measured figure).
+cmake --build --preset "$kind" -j "$(nproc)"
 built=$(date +%s)
 rc=0
 ctest --preset "$kind" "$@" || rc=$?

@@ -23,9 +23,11 @@
 #include "lz/pipeline/flight_recorder.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/heap_policy.hpp"
+#include "lz/pipeline/input_recorder.hpp"
 #include "lz/pipeline/log_output.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
+#include "lz/pipeline/service_notifier.hpp"
 
 namespace {
 std::atomic<bool> g_interrupted{false};
@@ -76,6 +78,7 @@ int main(int argc, char** argv) {
   bool print_only = false;
   bool list_cameras = false;
   std::string flight_log;
+  std::string record_dir;
   std::vector<std::string> sets;
   app.add_option("--graph,-g", graph_file, "graph file (YAML, see graphs/); default: built-in simulated descent")
       ->check(CLI::ExistingFile);
@@ -84,6 +87,9 @@ int main(int argc, char** argv) {
   app.add_option("--flight-log", flight_log,
                  "append every decision to this JSONL flight log too (flushed per decision, fdatasync per "
                  "outputs.flight_log_fsync_ms; an existing log is rotated to FILE.1)");
+  app.add_option("--record", record_dir,
+                 "record the source's raw images and IMU samples into DIR as EuRoC/ASL (what source.type euroc "
+                 "replays), on threads of their own: frames that do not fit its queue are dropped and counted");
   app.add_option("--threads,-j", threads, "oneTBB arena size (default: runtime.threads)")->check(CLI::PositiveNumber);
   app.add_flag("--deterministic", deterministic,
                "one thread, every frame decided in order, no deadlines (tests and replay)");
@@ -171,6 +177,27 @@ int main(int argc, char** argv) {
     out_cfg.log = [&log_out](const std::string& m) { log_out.line("lz: " + m); };
     lz::pipeline::DecisionOutputs outputs(out_cfg);
     lz::pipeline::PipelineRunner runner(cfg);
+    // --record: every frame and IMU sample the source delivers, queued for the recorder's threads.
+    std::unique_ptr<lz::pipeline::InputRecorder> record;
+    if (!record_dir.empty()) {
+      // sensor.yaml's rates only describe the folder; the timestamps are what a replay follows.
+      const bool sim = cfg.source.type == "sim";
+      record = std::make_unique<lz::pipeline::InputRecorder>(record_dir, source->calibration(), sim ? cfg.sim.fps : 30.0,
+                                                             sim ? cfg.sim.imu.rate_hz : 200.0);
+      runner.setInputTap([r = record.get()](const lz::capture::SourceEvent& ev) {
+        if (ev.kind == lz::capture::SourceEvent::Kind::Frame) {
+          r->frame(ev.t_sensor_ns, ev.left, ev.right, ev.truth);
+        } else if (ev.kind == lz::capture::SourceEvent::Kind::Imu) {
+          r->imu(ev.imu);
+        }
+      });
+    }
+    // The onboard service (packaging/lz-pipeline.service): READY once the graph is built, and
+    // watchdog pings only while frames are decided (a deadline ABORT is not one), so systemd
+    // restarts a pipeline whose stages hang. Inactive without NOTIFY_SOCKET.
+    lz::pipeline::ServiceNotifier service(cfg.runtime.deterministic ? 1'000'000'000
+                                                                    : lz::msToNs(cfg.runtime.decision_deadline_ms));
+    runner.setReadyCallback([&] { service.ready("deciding: " + source->describe()); });
     std::atomic<bool> run_done{false};
     std::thread stopper([&] {
       while (!run_done.load()) {
@@ -190,13 +217,20 @@ int main(int argc, char** argv) {
       }
     } join_stopper{run_done, stopper};
     const auto result = runner.run(
-        *source, [&outputs](const lz::pipeline::DecisionRecord& r) { outputs.write(r); }, log_out.fn());
+        *source,
+        [&outputs, &service](const lz::pipeline::DecisionRecord& r) {
+          if (r.seq >= 0 && r.reason.rfind("deadline", 0) != 0) service.decided(r.emit_ns);
+          outputs.write(r);
+        },
+        log_out.fn());
+    service.stopping();
     // The end: the outputs write what they hold (a stalled one at most 2 s), the flight log gets its
     // end line, then the summary goes to stderr.
     outputs.close();
+    if (record) record->close();
     if (recorder) recorder->close();
     log_out.close();
-    std::cerr << result.summary << outputs.summary();
+    std::cerr << result.summary << outputs.summary() << service.summary() << (record ? record->summary() : std::string());
     if (recorder) std::cerr << "flight log: " << recorder->lines() << " lines\n";
     return 0;
   } catch (const lz::InputError& e) {

@@ -216,6 +216,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
   const bool live = source.live();
   // Hands one event to the graph. Never blocks on graph work.
   auto dispatch = [&](capture::SourceEvent& ev) {
+    if (input_tap_) input_tap_(ev);
     if (ev.kind == capture::SourceEvent::Kind::Imu) {
       if (ap_imu) {
         ++source_imu_skipped;  // the autopilot's IMU is used instead
@@ -256,6 +257,7 @@ RunResult PipelineRunner::run(capture::Source& source, const DecisionWriter& wri
     }
   };
 
+  if (on_ready_) on_ready_();
   if (det) {
     capture::SourceEvent ev;
     while (source.next(ev)) {

@@ -1,19 +1,25 @@
 // The real lz-pipeline's outputs, through its own stdout, stderr and signals: a pipe reader sees each
 // decision within 5 ms of its emit time; a closed stdout is kept off the flight log; a reader that
 // leaves ends stdout alone (no SIGPIPE death); SIGHUP ends the run with its summary and the log's end
-// line.
+// line; as the onboard service, it tells systemd READY and pings its watchdog only while frames are
+// decided (a datagram socket standing in for systemd's NOTIFY_SOCKET).
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/socket.h>
+#include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <cstring>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "lz/core/time.hpp"
@@ -35,7 +41,8 @@ struct Child {
   pid_t pid = -1;
   int out = -1, err = -1;
   std::string err_text;
-  Child(const std::vector<std::string>& args, bool close_stdout = false) {
+  Child(const std::vector<std::string>& args, bool close_stdout = false,
+        const std::vector<std::pair<std::string, std::string>>& env = {}) {
     int o[2], e[2];
     if (::pipe2(o, O_CLOEXEC) != 0 || ::pipe2(e, O_CLOEXEC) != 0) return;
     pid = ::fork();
@@ -46,6 +53,7 @@ struct Child {
         ::dup2(o[1], 1);
       }
       ::dup2(e[1], 2);
+      for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
       std::vector<std::string> all = {binary("lz-pipeline")};
       all.insert(all.end(), args.begin(), args.end());
       std::vector<char*> argv;
@@ -221,6 +229,122 @@ TEST(PipelineOutputs, SighupEndsTheRunWithItsSummaryAndTheLogsEndLine) {
   const auto lines = lz::pipeline::readFlightLog(log);
   ASSERT_FALSE(lines.empty());
   EXPECT_EQ(nlohmann::json::parse(lines.back()).value("event", ""), "end");
+}
+
+// systemd's side of Type=notify, without systemd: NOTIFY_SOCKET names a datagram socket the test
+// reads, WATCHDOG_USEC asks for pings. The match stage stalls 1.5 s on one frame (faults.stage):
+// the deadline ABORTs go on, the pings stop within two deadlines of the stall and come back after.
+TEST(PipelineService, WatchdogPingsStopWithinTwoDeadlinesOfAStalledStage) {
+  lz::test::TempDir tmp("notify");
+  const std::string path = (tmp.path / "notify.sock").string();
+  const int sock = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(sock, 0);
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  ASSERT_LT(path.size(), sizeof addr.sun_path);
+  std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+  ASSERT_EQ(::bind(sock, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0) << std::strerror(errno);
+
+  const double deadline_ms = 150;  // the built-in graph's runtime.decision_deadline_ms
+  std::vector<std::string> args = kLight;
+  args.insert(args.end(), {"--frames", "50", "--set", "faults.stage=match", "--set", "faults.stage_fault=stall", "--set",
+                           "faults.stall_ms=1500", "--set", "faults.from_s=2", "--set", "faults.to_s=2.05"});
+  Child c(args, false, {{"NOTIFY_SOCKET", path}, {"WATCHDOG_USEC", "1000000"}});
+  ASSERT_GT(c.pid, 0);
+  LineReader r(c.out);
+  std::vector<std::pair<std::string, int64_t>> notes;  // datagram, arrival (steady clock)
+  for (bool open = true; open;) {
+    open = r.pump(10);
+    c.pumpErr();
+    for (;;) {
+      char buf[4096];
+      const ssize_t n = ::recv(sock, buf, sizeof buf, MSG_DONTWAIT);
+      if (n <= 0) break;
+      notes.emplace_back(std::string(buf, static_cast<size_t>(n)), lz::steadyNowNs());
+    }
+  }
+  ::close(sock);
+  ASSERT_EQ(c.wait(), 0) << c.err_text;
+
+  // READY before the first decision, STOPPING at the end.
+  ASSERT_FALSE(notes.empty()) << c.err_text;
+  ASSERT_FALSE(r.lines.empty());
+  EXPECT_EQ(notes.front().first.rfind("READY=1", 0), 0u) << notes.front().first;
+  EXPECT_LT(notes.front().second, r.lines.front().second) << "READY once the graph is built, before deciding";
+  EXPECT_EQ(notes.back().first, "STOPPING=1");
+  // The stall: the first deadline ABORT's frame (captured, then stuck in match).
+  int64_t stall_ns = -1;
+  for (const auto& [text, arrived] : r.lines) {
+    const auto j = nlohmann::json::parse(text);
+    if (j.value("reason", "").rfind("deadline", 0) == 0) {
+      stall_ns = j.at("t_ns").get<int64_t>();
+      break;
+    }
+  }
+  ASSERT_GT(stall_ns, 0) << "the stall gave deadline ABORTs\n" << c.err_text;
+  std::vector<int64_t> pings;
+  for (const auto& [text, arrived] : notes) {
+    if (text == "WATCHDOG=1") pings.push_back(arrived);
+  }
+  ASSERT_GE(pings.size(), 10u) << "pings while frames are decided\n" << c.err_text;
+  int64_t last_before = -1, first_after = -1;
+  for (const int64_t t : pings) {
+    if (t <= stall_ns + static_cast<int64_t>(2 * deadline_ms * 1e6)) last_before = t;
+    if (t > stall_ns + static_cast<int64_t>(2 * deadline_ms * 1e6) && first_after < 0) first_after = t;
+  }
+  ASSERT_GT(last_before, 0) << "pings before the stall";
+  ASSERT_GT(first_after, 0) << "pings again once frames are decided again";
+  const double gap_ms = 1e-6 * static_cast<double>(first_after - stall_ns);
+  std::cout << "watchdog: last ping " << 1e-6 * static_cast<double>(last_before - stall_ns)
+            << " ms after the stalled frame's capture, the next " << gap_ms << " ms after it (stall 1500 ms, deadline "
+            << deadline_ms << " ms), " << pings.size() << " pings\n";
+  EXPECT_GE(gap_ms, 1000.0) << "no ping while the stage hung (it resumes only when frames are decided again)";
+  EXPECT_NE(c.err_text.find("systemd: READY"), std::string::npos) << c.err_text;
+}
+
+// --record, then replay: a live simulated run recorded as EuRoC/ASL on the recorder's threads, and
+// the folder replayed in deterministic mode (source.type euroc), decide every recorded frame alike.
+// One frame in flight live, as the replay has: the height a frame's region comes from is then the
+// previous frame's in both.
+TEST(PipelineRecord, ARecordedFlightReplaysToTheSameDecisions) {
+  lz::test::TempDir tmp("record");
+  const std::string dir = (tmp.path / "flight").string();
+  std::vector<std::string> args = kLight;
+  args.insert(args.end(), {"--frames", "40", "--set", "runtime.max_in_flight=1", "--record", dir});
+  Child live(args);
+  ASSERT_GT(live.pid, 0);
+  LineReader a(live.out);
+  while (a.pump(100)) live.pumpErr();
+  ASSERT_EQ(live.wait(), 0) << live.err_text;
+  EXPECT_NE(live.err_text.find("record " + dir + ": 40 frames (0 dropped)"), std::string::npos) << live.err_text;
+
+  Child replay({"--quiet", "--deterministic", "--set", "source.type=euroc", "--set", "source.path=" + dir, "--set",
+                "source.realtime=false"});
+  ASSERT_GT(replay.pid, 0);
+  LineReader b(replay.out);
+  while (b.pump(100)) replay.pumpErr();
+  ASSERT_EQ(replay.wait(), 0) << replay.err_text;
+
+  // Matched by seq: both number the frames from 0 in the source's order (t_ns is each run's own
+  // capture clock), and live decided every frame (checked below).
+  std::map<int64_t, std::pair<std::string, std::string>> replayed;  // seq -> decision, reason
+  for (const auto& [text, arrived] : b.lines) {
+    const auto j = nlohmann::json::parse(text);
+    if (j.value("seq", int64_t{-1}) < 0) continue;
+    replayed[j.at("seq").get<int64_t>()] = {j.at("decision").get<std::string>(), j.at("reason").get<std::string>()};
+  }
+  EXPECT_EQ(replayed.size(), 40u) << replay.err_text;
+  size_t compared = 0;
+  for (const auto& [text, arrived] : a.lines) {
+    const auto j = nlohmann::json::parse(text);
+    if (j.value("seq", int64_t{-1}) < 0) continue;
+    const auto it = replayed.find(j.at("seq").get<int64_t>());
+    ASSERT_NE(it, replayed.end()) << "the replay decided the recorded frame " << text;
+    EXPECT_EQ(it->second.first, j.at("decision").get<std::string>()) << text << "\nreplayed: " << it->second.second;
+    EXPECT_EQ(it->second.second, j.at("reason").get<std::string>()) << text;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 40u) << "every live frame decided (no deadline, none superseded)\n" << live.err_text;
 }
 
 }  // namespace

@@ -47,6 +47,12 @@ class PipelineRunner {
   /// As above, the lines written to *log (may be null) under a lock: for tools and tests, where a
   /// slow log may slow the run.
   RunResult run(capture::Source& source, const DecisionWriter& writer, std::ostream* log);
+  /// Called once from run(), on its thread, when the graph is built (and warmed up, live) and the
+  /// source is about to be read: the onboard service tells systemd READY=1 there. Set before run().
+  void setReadyCallback(std::function<void()> on_ready) { on_ready_ = std::move(on_ready); }
+  /// Sees every event the source delivers (frames, IMU samples, faults), on the thread that reads the
+  /// source, before the graph does: `--record` queues them (it must not block). Set before run().
+  void setInputTap(std::function<void(const capture::SourceEvent&)> tap) { input_tap_ = std::move(tap); }
   const LatencyMonitor& monitor() const { return mon_; }
   /// For setting up outputs before run() (e.g. monitor().setTrace()).
   LatencyMonitor& monitor() { return mon_; }
@@ -55,6 +61,8 @@ class PipelineRunner {
 
  private:
   GraphConfig cfg_;
+  std::function<void()> on_ready_;
+  std::function<void(const capture::SourceEvent&)> input_tap_;
   LatencyMonitor mon_;
   LatencySeries entry_;
 };
