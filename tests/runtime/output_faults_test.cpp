@@ -102,7 +102,8 @@ TEST(OutputFaults, StdoutStalledTenSecondsStopsNeitherTheAutopilotNorTheLog) {
   NodeAutopilot ap({"--heartbeat-hz", "10"}, report);
   ASSERT_GT(ap.port(), 0) << "the node-mavlink autopilot did not start";
   const double fps = 10, deadline_ms = 150;
-  Child c({"--quiet", "--frames", "150", "--flight-log", log, "--set", "sim.fps=10", "--set", "sim.rig.width=640",
+  // The whole descent: 131 frames at 10 fps (6 m -> 1 m at 0.5 m/s after a short hover), 13 s.
+  Child c({"--quiet", "--flight-log", log, "--set", "sim.fps=10", "--set", "sim.rig.width=640",
            "--set", "sim.rig.height=360", "--set", "sim.rig.focal_px=350", "--set", "mavlink.enabled=true", "--set",
            "mavlink.endpoint=udpout:127.0.0.1:" + std::to_string(ap.port()), "--set", "faults.stdout_stall_ms=10000",
            "--set", "faults.from_s=1"});
@@ -114,7 +115,7 @@ TEST(OutputFaults, StdoutStalledTenSecondsStopsNeitherTheAutopilotNorTheLog) {
   const nlohmann::json peer = ap.stop();
 
   const auto ds = decisionsOf(lz::pipeline::readFlightLog(log));
-  ASSERT_GE(ds.size(), 140u) << c.err_text;
+  ASSERT_GE(ds.size(), 125u) << c.err_text;
   expectDeadlinesOnTime(ds, deadline_ms);
   // The stall: from 1 s after the first decision, 10 s. The log kept growing through it.
   const double stall_from = ds.front().emit_ms + 1000, stall_to = stall_from + 10000;
