@@ -39,6 +39,8 @@ lz_module(sim     DEPS lz_core opencv_imgproc opencv_calib3d TBB::tbb)
 option(LZ_SIM_WITHOUT_TSAN "build lz_sim without -fsanitize=thread" OFF)
 if(LZ_SIM_WITHOUT_TSAN)
   target_compile_options(lz_sim PRIVATE -fno-sanitize=thread)
+  # Except its oneTBB loops (lz/sim/sim_parallel.hpp): TSan must see their waits.
+  set_source_files_properties(src/sim/sim_parallel.cpp PROPERTIES COMPILE_OPTIONS -fsanitize=thread)
 endif()
 lz_module(io      DEPS lz_core opencv_imgcodecs yaml-cpp)
 lz_module(imu     DEPS lz_core)

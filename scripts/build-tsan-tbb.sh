@@ -35,7 +35,7 @@ apt-get "${apt_opts[@]}" update -qq
 (cd "$work" && dpkg-source -x --no-check ./onetbb_"$version".dsc src >/dev/null)
 cmake -S "$work/src" -B "$work/build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTBB_SANITIZE=thread \
   -DTBB_TEST=OFF -DTBB_EXAMPLES=OFF -DTBB_STRICT=OFF -DCMAKE_INSTALL_PREFIX="$prefix" >/dev/null
-cmake --build "$work/build" -j "$(nproc)"
+cmake --build "$work/build" -j "${LZ_JOBS:-$(nproc)}"
 cmake --install "$work/build" >/dev/null
 echo "onetbb $version ($upstream) with TBB_SANITIZE=thread" >"$prefix/.complete"
 echo "build-tsan-tbb: built: $prefix"

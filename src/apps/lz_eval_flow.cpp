@@ -22,6 +22,7 @@
 #include "lz/core/error.hpp"
 #include "lz/io/image_list.hpp"
 #include "lz/mono/homography_cue.hpp"
+#include "lz/io/image_file.hpp"
 #include "lz_eval_commands.hpp"
 
 namespace lz::apps {
@@ -123,7 +124,7 @@ void writePlot(const std::string& path, const Summary& s, double threshold_px) {
   series(s.e_filtered, cv::Scalar(200, 80, 0), 2);
   bool ok = false;
   try {
-    ok = cv::imwrite(path, img);
+    ok = lz::io::writeImage(path, img);
   } catch (const cv::Exception&) {
     ok = false;
   }

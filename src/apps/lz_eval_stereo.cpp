@@ -16,6 +16,7 @@
 #include "lz/io/disparity_io.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/stereo/matcher_eval.hpp"
+#include "lz/io/image_file.hpp"
 #include "lz_eval_commands.hpp"
 
 namespace lz::apps {
@@ -33,7 +34,7 @@ struct StereoOptions {
 
 cv::Mat readGrey(const std::string& path, const char* which) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, which, "an existing image file");
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  cv::Mat img = lz::io::readImage(path, cv::IMREAD_GRAYSCALE);
   if (img.empty()) throw InputError(path, which, "a readable image");
   return img;
 }

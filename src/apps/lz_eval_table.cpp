@@ -12,7 +12,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
@@ -27,6 +26,8 @@
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/matcher_eval.hpp"
 #include "lz/stereo/rectifier.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 #include "lz_eval_commands.hpp"
 
 namespace lz::apps {
@@ -123,8 +124,8 @@ EvalPair aloePair(const std::string& dir) {
       throw InputError(f, "file", "the Middlebury Aloe data of Debian's opencv-doc package (--data-dir)");
     }
   }
-  p.left = cv::imread(l, cv::IMREAD_GRAYSCALE);
-  p.right = cv::imread(r, cv::IMREAD_GRAYSCALE);
+  p.left = lz::io::readImage(l, cv::IMREAD_GRAYSCALE);
+  p.right = lz::io::readImage(r, cv::IMREAD_GRAYSCALE);
   if (p.left.empty()) throw InputError(l, "file", "a readable image");
   if (p.right.empty()) throw InputError(r, "file", "a readable image");
   const io::DisparityMap m = io::readDisparity(gt, 1.0);  // full-scale truth
@@ -247,7 +248,7 @@ std::string csv(const std::vector<SceneRow>& rows, const std::vector<std::string
 }
 
 void writeFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream f(path);
+  lz::OutFile f(path);
   f << text;
   f.close();
   if (!f) throw InputError(path.string(), "file", "a writable output file");

@@ -16,6 +16,7 @@
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/sim/simulator.hpp"
 #include "lz/stereo/rectifier.hpp"
+#include "lz/io/image_file.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"lz-sim: write a simulated descent (stereo pair + 200 Hz IMU + ground truth) as an EuRoC/ASL folder"};
@@ -61,8 +62,8 @@ int main(int argc, char** argv) {
       depth.convertTo(depth_mm, CV_16U, 1000.0);  // saturating, 0 stays 0
       disp_px.convertTo(disp, CV_16U, 256.0);
       const std::string name = std::to_string(f.t_ns) + ".png";
-      cv::imwrite((std::filesystem::path(out) / "mav0/gt0/depth" / name).string(), depth_mm);
-      cv::imwrite((std::filesystem::path(out) / "mav0/gt0/disparity" / name).string(), disp);
+      lz::io::writeImage((std::filesystem::path(out) / "mav0/gt0/depth" / name).string(), depth_mm);
+      lz::io::writeImage((std::filesystem::path(out) / "mav0/gt0/disparity" / name).string(), disp);
     };
     // Render in parallel batches, write in order.
     const size_t batch = 16;

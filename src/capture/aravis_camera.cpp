@@ -4,13 +4,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <fstream>
 #include <functional>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "lz/core/error.hpp"
 #include "lz/core/time.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::capture {
 namespace {
@@ -99,7 +99,7 @@ void onStreamEvent(void* data, ArvStreamCallbackType type, ArvBuffer*) {
 // net.core.rmem_max: the most a process without CAP_NET_ADMIN's SO_RCVBUFFORCE may ask for (0 =
 // unreadable).
 int64_t readRmemMax() {
-  std::ifstream in("/proc/sys/net/core/rmem_max");
+  lz::InFile in("/proc/sys/net/core/rmem_max");
   int64_t v = 0;
   if (!(in >> v)) return 0;
   return v;

@@ -5,7 +5,6 @@
 
 #include <chrono>
 
-#include "lz/core/tsan_handoff.hpp"
 
 namespace lz::capture {
 
@@ -17,9 +16,7 @@ SimSource::SimSource(const sim::SimConfig& cfg, size_t max_frames, bool render_a
   if (!render_ahead_) return;
   const auto t0 = std::chrono::steady_clock::now();
   {
-    const TsanForkJoinScope fork_join;  // oneTBB's handoffs, told to TSan
     tbb::parallel_for(size_t{0}, n, [&](size_t i) {
-      const TsanHandoffScope handoff;
       ensureRendered(i);
     });
   }

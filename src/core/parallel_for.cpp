@@ -14,7 +14,6 @@
 #include <thread>
 #include <vector>
 
-#include "lz/core/tsan_handoff.hpp"
 
 namespace lz {
 
@@ -47,7 +46,6 @@ std::atomic<unsigned long long> g_helped{0};
 void drain(HighLoop& h, bool helper) {
   h.active.fetch_add(1);
   {
-    const TsanHandoffScope handoff;  // the loop's data, from its caller; the items, back to it
     const LoopPriority saved = t_priority;
     t_priority = LoopPriority::kHigh;
     for (;;) {
@@ -118,7 +116,6 @@ void runHigh(int n, const std::function<void(int, int)>& body) {
   auto h = std::make_shared<HighLoop>();
   h->body = &body;
   h->n = n;
-  const TsanForkJoinScope fork_join;  // released before a helper can see the loop
   {
     std::lock_guard<std::mutex> lock(g_open_mu);
     g_open.push_back(h);
@@ -165,20 +162,17 @@ void parallelFor(int n, const std::function<void(int begin, int end)>& body) {
     runHigh(n, body);
     return;
   }
-  const TsanForkJoinScope fork_join;
   runInArena([&] {
     tbb::this_task_arena::isolate([&] {
       if (p == LoopPriority::kYield) {
         tbb::parallel_for(
             0, n,
             [&](int i) {
-              const TsanHandoffScope handoff;
               yield_item(i);
             },
             tbb::simple_partitioner());
       } else {
         tbb::parallel_for(tbb::blocked_range<int>(0, n), [&](const tbb::blocked_range<int>& r) {
-          const TsanHandoffScope handoff;
           body(r.begin(), r.end());
         });
       }

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <initializer_list>
 #include <iterator>
 #include <limits>
@@ -16,6 +15,7 @@
 #include <utility>
 
 #include "lz/core/error.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::io {
 namespace {
@@ -250,7 +250,7 @@ cv::Size readImageSize(const cv::FileStorage& fs, const std::string& path) {
 }
 
 std::string readWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  lz::InFile in(path, std::ios::binary);
   if (!in) throw InputError(path, "file", "expected a readable file (cannot open)");
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
@@ -407,7 +407,7 @@ void writeStereoCalibration(const std::string& path, const StereoCalibration& ca
   } catch (const cv::Exception& e) {
     throw InputError(path, "file", std::string("could not serialise the calibration: ") + e.what());
   }
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  lz::OutFile out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(path, "file", "expected a writable path (cannot create the file)");
   out << text;
   out.close();

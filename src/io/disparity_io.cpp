@@ -8,12 +8,13 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <vector>
 
 #include "lz/core/error.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 
 namespace lz::io {
 namespace {
@@ -33,7 +34,7 @@ bool hostLittleEndian() {
 
 cv::Mat readPng(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "file", "an existing disparity file");
-  cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
+  cv::Mat img = lz::io::readImage(path, cv::IMREAD_UNCHANGED);
   if (img.empty()) throw InputError(path, "image", "a readable PNG disparity image");
   if (img.channels() != 1) {
     throw InputError(path, "channels", fmt::format("a single-channel disparity image, got {} channels", img.channels()));
@@ -72,7 +73,7 @@ std::string token(std::istream& in) {
 
 DisparityMap readPfm(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path, "file", "an existing disparity file");
-  std::ifstream in(path, std::ios::binary);
+  lz::InFile in(path, std::ios::binary);
   if (!in) throw InputError(path, "file", "a readable PFM file");
   const std::string magic = token(in);
   if (magic == "PF") throw InputError(path, "header", "a grey PFM (\"Pf\"), got a colour PFM (\"PF\")");
@@ -147,7 +148,7 @@ DisparityMap readDisparity(const std::string& path, double png8_scale, Disparity
 
 void writeDisparityPfm(const std::string& path, const DisparityMap& d) {
   if (d.disp_px.type() != CV_32FC1) throw InputError(path, "disparity", "a CV_32F disparity map");
-  std::ofstream out(path, std::ios::binary);
+  lz::OutFile out(path, std::ios::binary);
   if (!out) throw InputError(path, "file", "a writable path");
   out << "Pf\n" << d.disp_px.cols << " " << d.disp_px.rows << "\n-1\n";
   const bool le = hostLittleEndian();
@@ -177,7 +178,7 @@ void writeDisparityKitti(const std::string& path, const DisparityMap& d) {
       o[x] = ok ? std::max<uint16_t>(1, cv::saturate_cast<uint16_t>(dp[x] * 256.0)) : 0;
     }
   }
-  if (!cv::imwrite(path, v)) throw InputError(path, "file", "a writable PNG path");
+  if (!lz::io::writeImage(path, v)) throw InputError(path, "file", "a writable PNG path");
 }
 
 }  // namespace lz::io

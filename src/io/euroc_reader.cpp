@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -13,6 +12,8 @@
 
 #include "lz/core/error.hpp"
 #include "lz/io/euroc.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 #include "text_util.hpp"
 
 namespace lz::io {
@@ -31,7 +32,7 @@ void forEachCsvRow(const fs::path& path, const char* what,
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     throw InputError(path.string(), "file", fmt::format("expected {} (file not found)", what));
-  std::ifstream in(path, std::ios::binary);
+  lz::InFile in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "file", fmt::format("expected {} (cannot open)", what));
   std::string line;
   int line_no = 0;
@@ -147,7 +148,7 @@ bool loadGrey(const std::string& path, cv::Mat& out, std::string& err) {
   }
   cv::Mat img;
   try {
-    img = cv::imread(path, cv::IMREAD_UNCHANGED);
+    img = lz::io::readImage(path, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     err = path + ": image: expected a decodable image (" + e.what() + ")";
     return false;

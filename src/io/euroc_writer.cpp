@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -13,6 +12,8 @@
 #include "lz/core/error.hpp"
 #include "lz/io/calibration_io.hpp"
 #include "lz/io/euroc.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 
 namespace lz::io {
 namespace {
@@ -29,14 +30,14 @@ void makeDir(const fs::path& dir) {
     throw InputError(dir.string(), "directory", "could not be created" + (ec ? " (" + ec.message() + ")" : std::string()));
 }
 
-void openCsv(std::ofstream& out, const fs::path& path, const char* header) {
+void openCsv(lz::OutFile& out, const fs::path& path, const char* header) {
   out.open(path, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(path.string(), "file", "could not be created for writing");
   out << header << '\n';
 }
 
 void writeTextFile(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  lz::OutFile out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(path.string(), "file", "could not be created for writing");
   out << text;
   out.close();
@@ -93,7 +94,7 @@ std::string imuSensorYaml(double rate_hz) {
 struct EurocWriter::Impl {
   fs::path root, mav0;
   fs::path cam_csv_path[2], imu_csv_path, gt_csv_path, truth_csv_path;
-  std::ofstream cam_csv[2], imu_csv, gt_csv, truth_csv;
+  lz::OutFile cam_csv[2], imu_csv, gt_csv, truth_csv;
   bool closed = false;
   bool have_frame = false, have_imu = false;
   int64_t last_frame_t = 0, last_imu_t = 0;
@@ -102,7 +103,7 @@ struct EurocWriter::Impl {
   void requireOpen() const {
     if (closed) throw std::logic_error("lz::io::EurocWriter: write after close() (" + root.string() + ")");
   }
-  void check(std::ofstream& out, const fs::path& path) const {
+  void check(lz::OutFile& out, const fs::path& path) const {
     if (!out) throw InputError(path.string(), "file", "write failed (disk full or I/O error)");
   }
 };
@@ -176,7 +177,7 @@ void EurocWriter::writeFrame(int64_t t_ns, const cv::Mat& left, const cv::Mat& r
     bool ok = false;
     std::string why;
     try {
-      ok = cv::imwrite(png.string(), *img[cam], {cv::IMWRITE_PNG_COMPRESSION, 1});
+      ok = lz::io::writeImage(png.string(), *img[cam], {cv::IMWRITE_PNG_COMPRESSION, 1});
     } catch (const cv::Exception& e) {
       why = std::string(" (") + e.what() + ")";
     }
@@ -240,7 +241,7 @@ void EurocWriter::close() {
   if (!impl_ || impl_->closed) return;
   Impl& m = *impl_;
   m.closed = true;
-  std::ofstream* outs[] = {&m.cam_csv[0], &m.cam_csv[1], &m.imu_csv, &m.gt_csv, &m.truth_csv};
+  lz::OutFile* outs[] = {&m.cam_csv[0], &m.cam_csv[1], &m.imu_csv, &m.gt_csv, &m.truth_csv};
   const fs::path* paths[] = {&m.cam_csv_path[0], &m.cam_csv_path[1], &m.imu_csv_path, &m.gt_csv_path,
                              &m.truth_csv_path};
   std::string failed;

@@ -6,6 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "lz/core/error.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 
 namespace lz::io {
 
@@ -15,9 +17,11 @@ std::vector<StereoImagePair> readStereoImageList(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     throw InputError(path, "file", "expected an existing image list file (not found)");
+  std::string text;  // read here, not by FileStorage's fopen: O_CLOEXEC (lz/core/file_io.hpp)
+  if (!lz::readFile(path, text)) throw InputError(path, "file", "expected a readable image list file");
   cv::FileStorage store;
   try {
-    if (!store.open(path, cv::FileStorage::READ))
+    if (text.empty() || !store.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY))
       throw InputError(path, "file", "expected an OpenCV XML/YAML image list (could not be parsed)");
   } catch (const cv::Exception& e) {
     throw InputError(path, "file", std::string("expected an OpenCV XML/YAML image list (") + e.what() + ")");
@@ -47,7 +51,7 @@ cv::Mat readGrayImage(const std::string& path) {
   if (!fs::is_regular_file(path, ec)) throw InputError(path, "file", "expected an existing image file (not found)");
   cv::Mat img;
   try {
-    img = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    img = lz::io::readImage(path, cv::IMREAD_GRAYSCALE);
   } catch (const cv::Exception& e) {
     throw InputError(path, "file", std::string("expected a decodable image (") + e.what() + ")");
   }

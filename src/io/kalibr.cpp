@@ -5,12 +5,12 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include "lz/core/error.hpp"
 #include "lz/io/calibration_io.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::io {
 namespace {
@@ -202,7 +202,7 @@ void writeKalibrCamchain(const std::string& path, const StereoCalibration& calib
   text += "  T_cn_cnm1:\n";
   for (int r = 0; r < 3; ++r) text += "  - " + list({calib.R(r, 0), calib.R(r, 1), calib.R(r, 2), calib.T[r]}) + "\n";
   text += "  - [0.0, 0.0, 0.0, 1.0]\n";
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  lz::OutFile out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw InputError(path, "file", "expected a writable path (cannot create the file)");
   out << text;
   out.close();

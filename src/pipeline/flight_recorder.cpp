@@ -8,11 +8,11 @@
 #include <thread>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "lz/core/error.hpp"
 #include "lz/core/time.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::pipeline {
 
@@ -22,7 +22,7 @@ const char* kKey = "outputs.flight_log";
 
 /// The last complete line of a file (reads at most its last 64 KiB).
 std::string lastLine(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
+  lz::InFile f(path, std::ios::binary);
   f.seekg(0, std::ios::end);
   const std::streamoff size = f.tellg();
   const std::streamoff from = size > 65536 ? size - 65536 : 0;
@@ -123,7 +123,7 @@ uint64_t FlightRecorder::syncs() const {
 }
 
 std::vector<std::string> readFlightLog(const std::string& path, bool* torn) {
-  std::ifstream f(path, std::ios::binary);
+  lz::InFile f(path, std::ios::binary);
   if (!f) throw InputError(path, "flight log", "a readable file");
   std::vector<std::string> out;
   if (torn) *torn = false;

@@ -4,7 +4,6 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "lz/core/error.hpp"
@@ -12,6 +11,7 @@
 #include "lz/pipeline/sim_config_binding.hpp"
 #include "lz/stereo/elas_matcher.hpp"
 #include "lz/stereo/region_match.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::pipeline {
 namespace {
@@ -426,7 +426,7 @@ void finalizeGraphConfig(GraphConfig& g) {
 GraphConfig loadGraphConfig(const std::string& path) { return loadGraphConfig(path, {}); }
 
 GraphConfig loadGraphConfig(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
+  lz::InFile in(path);
   if (!in) throw InputError(path, "(file)", "expected a readable graph file");
   std::stringstream ss;
   ss << in.rdbuf();

@@ -16,9 +16,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
+
+#include "lz/core/file_io.hpp"
 
 namespace lz::pipeline {
 
@@ -98,7 +99,7 @@ void touchAndFree(std::vector<void*>& blocks, size_t bytes) {
 /// The span of the [heap] mappings in /proc/self/maps ([lo, hi), both 0 when there is none).
 void heapSpan(uintptr_t& lo, uintptr_t& hi) {
   lo = hi = 0;
-  std::ifstream maps("/proc/self/maps");
+  lz::InFile maps("/proc/self/maps");
   std::string line;
   while (std::getline(maps, line)) {
     if (line.size() < 6 || line.compare(line.size() - 6, 6, "[heap]") != 0) continue;
@@ -111,7 +112,7 @@ void heapSpan(uintptr_t& lo, uintptr_t& hi) {
 
 /// AnonHugePages of /proc/self/smaps_rollup in bytes (0 when it cannot be read).
 size_t anonHugeBytes() {
-  std::ifstream f("/proc/self/smaps_rollup");
+  lz::InFile f("/proc/self/smaps_rollup");
   std::string key;
   size_t kb = 0;
   while (f >> key) {
@@ -126,7 +127,7 @@ size_t anonHugeBytes() {
 /// The system's THP mode, the bracketed word of /sys/kernel/mm/transparent_hugepage/enabled ("" when
 /// it cannot be read: no THP in this kernel).
 std::string thpMode() {
-  std::ifstream f("/sys/kernel/mm/transparent_hugepage/enabled");
+  lz::InFile f("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string all;
   std::getline(f, all);
   const size_t a = all.find('['), b = all.find(']');

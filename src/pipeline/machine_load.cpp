@@ -4,15 +4,15 @@
 
 #include <algorithm>
 #include <array>
-#include <fstream>
 #include <sstream>
 
 #include "lz/core/error.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::pipeline {
 
 MachineCpuTimes readMachineCpuTimes(const std::string& path) {
-  std::ifstream in(path);
+  lz::InFile in(path);
   if (!in) throw InputError(path, "cpu", "a readable file in /proc/stat's format");
   std::string line;
   while (std::getline(in, line)) {

@@ -14,10 +14,10 @@
 #include "lz/core/geometry.hpp"
 #include "lz/core/parallel_for.hpp"
 #include "lz/core/time.hpp"
-#include "lz/core/tsan_handoff.hpp"
 #include "lz/fusion/fusion_rules.hpp"
 #include "lz/terrain/footprint_region.hpp"
 #include "lz/terrain/overlay.hpp"
+#include "lz/io/image_file.hpp"
 
 namespace lz::pipeline {
 namespace {
@@ -141,7 +141,7 @@ void StereoGraph::writeOverlay(const VerdictMsg& in) {
   try {
     const cv::Mat img =
         terrain::drawOverlay(*in.left_rect, *in.grid, *in.verdict, rectifier_->geometry().K, in.R_level_rect);
-    cv::imwrite(fmt::format("{}/overlay_{:06d}.png", cfg_.outputs.overlay_dir, in.hdr.seq), img);
+    lz::io::writeImage(fmt::format("{}/overlay_{:06d}.png", cfg_.outputs.overlay_dir, in.hdr.seq), img);
   } catch (const std::exception&) {
     mon_.error(Stage::Overlay);
   }
@@ -150,7 +150,6 @@ void StereoGraph::writeOverlay(const VerdictMsg& in) {
 
 void StereoGraph::waitForAll() {
   g_.wait_for_all();
-  lz::tsanAcquireHandoff();
 }
 
 void StereoGraph::warmUp() {
@@ -238,15 +237,12 @@ std::vector<cv::Point2f> StereoGraph::footprintPolygon(const FrameHeader& hdr, d
                                   0.5 * cfg_.footprint.size_m + margin_m);
 }
 
-// Every body starts with a TsanHandoffScope, and every try_put from outside releases first: oneTBB's
-// handoffs, told to TSan (lz/core/tsan_handoff.hpp).
 void StereoGraph::build() {
   frame_in_ = std::make_unique<FrameIn>(g_, unlimited,
                                         [](const continue_msg&, FrameIn::gateway_type&) {});
 
   rectify_ = std::make_unique<tbb::flow::function_node<StereoFrame, RectifiedMsg>>(
       g_, unlimited, [this](const StereoFrame& f) {
-        const lz::TsanHandoffScope handoff;
         mon_.enterGraph();
         RectifiedMsg m;
         m.hdr = headerOf(f);
@@ -263,7 +259,6 @@ void StereoGraph::build() {
 
   match_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, DisparityMsg>>(
       g_, serial, [this](const RectifiedMsg& in) {
-        const lz::TsanHandoffScope handoff;
         DisparityMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -338,7 +333,6 @@ void StereoGraph::build() {
 
   cloud_node_ = std::make_unique<tbb::flow::function_node<DisparityMsg, CloudMsg>>(
       g_, unlimited, [this](const DisparityMsg& in) {
-        const lz::TsanHandoffScope handoff;
         CloudMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -361,7 +355,6 @@ void StereoGraph::build() {
 
   grid_node_ = std::make_unique<tbb::flow::function_node<CloudMsg, VerdictMsg>>(
       g_, unlimited, [this](const CloudMsg& in) {
-        const lz::TsanHandoffScope handoff;
         VerdictMsg m;
         m.hdr = in.hdr;
         m.left_rect = in.left_rect;
@@ -416,7 +409,6 @@ void StereoGraph::build() {
 
   homography_ = std::make_unique<tbb::flow::function_node<RectifiedMsg, MonoMsg>>(
       g_, serial, [this](const RectifiedMsg& in) {
-        const lz::TsanHandoffScope handoff;
         MonoMsg m;
         m.hdr = in.hdr;
         runStage(stage_fault_, mon_, deadline_ns_, Stage::Homography, m, [&](MonoMsg& out) {
@@ -450,7 +442,6 @@ void StereoGraph::build() {
 
   decide_ = std::make_unique<tbb::flow::function_node<Joined, DecisionMsg>>(
       g_, unlimited, [this](const Joined& joined) {
-        const lz::TsanHandoffScope handoff;
         const VerdictMsg& st = std::get<0>(joined);
         const MonoMsg& mo = std::get<1>(joined);
         const bool stereo_on = cfg_.fusion.cues != "mono";
@@ -526,7 +517,6 @@ void StereoGraph::build() {
 
   sink_node_ = std::make_unique<tbb::flow::function_node<DecisionMsg, continue_msg>>(
       g_, serial, [this](const DecisionMsg& in) {
-        const lz::TsanHandoffScope handoff;
         const int64_t t0 = steadyNowNs(), cpu0 = threadCpuNs();
         mon_.enter(Stage::Sink);
         try {
@@ -548,7 +538,6 @@ void StereoGraph::build() {
   }
   overlay_ = std::make_unique<tbb::flow::function_node<VerdictMsg, continue_msg, tbb::flow::rejecting>>(
       g_, serial, [this](const VerdictMsg& in) {
-        const lz::TsanHandoffScope handoff;
         if (cfg_.outputs.overlay_dir.empty() || !in.grid || !in.verdict || !in.left_rect) return continue_msg();
         if (overlay_count_.fetch_add(1) % static_cast<uint64_t>(cfg_.outputs.overlay_every) != 0) {
           return continue_msg();
@@ -587,14 +576,12 @@ void StereoGraph::build() {
   } else if (cues == "stereo") {
     stereo_alone_ = std::make_unique<tbb::flow::function_node<VerdictMsg, Joined>>(
         g_, unlimited, [](const VerdictMsg& v) {
-          const lz::TsanHandoffScope handoff;
           return Joined(v, MonoMsg{v.hdr, nullptr, 0});
         });
     tbb::flow::make_edge(*grid_node_, *stereo_alone_);
     tbb::flow::make_edge(*stereo_alone_, *decide_);
   } else {
     mono_alone_ = std::make_unique<tbb::flow::function_node<MonoMsg, Joined>>(g_, unlimited, [](const MonoMsg& m) {
-      const lz::TsanHandoffScope handoff;
       VerdictMsg v;
       v.hdr = m.hdr;
       return Joined(std::move(v), m);
@@ -607,7 +594,6 @@ void StereoGraph::build() {
 
   admission_ = std::make_unique<FrameAdmission>(cfg_.runtime.max_in_flight, sink_, mon_,
                                                 [this](const StereoFrame& f) {
-                                                  lz::tsanReleaseHandoff();
                                                   frame_in_->gateway().try_put(f);
                                                 });
 }

@@ -1,13 +1,13 @@
 #include "lz/pipeline/trace_recorder.hpp"
 
 #include <algorithm>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 
 #include "lz/core/error.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::pipeline {
 
@@ -74,7 +74,7 @@ std::string TraceRecorder::json() const {
 }
 
 void TraceRecorder::write(const std::string& path) const {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  lz::OutFile f(path, std::ios::binary | std::ios::trunc);
   if (!f) throw InputError(path, "trace", "a trace file that can be written");
   f << json() << '\n';
   if (!f.good()) throw InputError(path, "trace", "a trace file that can be written (write failed)");

@@ -8,7 +8,6 @@
 #include <cmath>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,6 +20,8 @@
 #include "lz/pipeline/runner.hpp"
 #include "lz/pipeline/trial_journal.hpp"
 #include "lz/sim/seed.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 
 namespace lz::pipeline {
 
@@ -198,7 +199,7 @@ cv::Mat pickOverlay(const fs::path& dir, int64_t seq, int64_t& picked) {
     }
   }
   picked = best;
-  return best < 0 ? cv::Mat() : cv::imread(best_path.string(), cv::IMREAD_COLOR);
+  return best < 0 ? cv::Mat() : lz::io::readImage(best_path.string(), cv::IMREAD_COLOR);
 }
 
 TrialRun runTrial(const CampaignOptions& o, size_t row_index, int trial, bool snapshot) {
@@ -683,7 +684,7 @@ cv::Mat campaignPlot(const CampaignResult& r, size_t row) {
 namespace {
 
 void writeText(const fs::path& path, const std::string& text) {
-  std::ofstream f(path);
+  lz::OutFile f(path);
   f << text;
   f.close();
   if (!f) throw InputError(path.string(), "--out", "a writable output file");
@@ -692,7 +693,7 @@ void writeText(const fs::path& path, const std::string& text) {
 void writePng(const fs::path& path, const cv::Mat& img) {
   bool ok = false;
   try {
-    ok = cv::imwrite(path.string(), img);
+    ok = lz::io::writeImage(path.string(), img);
   } catch (const cv::Exception&) {
     ok = false;
   }

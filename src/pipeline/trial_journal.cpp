@@ -7,11 +7,12 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
 #include "lz/core/error.hpp"
+#include "lz/core/file_io.hpp"
+#include "lz/io/image_file.hpp"
 
 namespace lz::pipeline {
 
@@ -119,7 +120,7 @@ std::string campaignKey(const CampaignOptions& o, const std::string& salt) {
 }
 
 std::string fileFingerprint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  lz::InFile in(path, std::ios::binary);
   if (!in) return "";
   Fnv f;
   char buf[1 << 16];
@@ -168,7 +169,7 @@ void TrialJournal::save(const std::string& row_name, bool snapshot, const TrialR
   if (!t.snapshot.empty()) {
     bool ok = false;
     try {
-      ok = cv::imwrite(png, t.snapshot);
+      ok = lz::io::writeImage(png, t.snapshot);
     } catch (const cv::Exception&) {
       ok = false;
     }
@@ -176,7 +177,7 @@ void TrialJournal::save(const std::string& row_name, bool snapshot, const TrialR
   }
   const std::string tmp = file + fmt::format(".tmp{}", ::getpid());
   {
-    std::ofstream f(tmp, std::ios::trunc);
+    lz::OutFile f(tmp, std::ios::trunc);
     f << o.str();
     f.close();
     if (!f) throw InputError(tmp, "--out", "a writable folder for the campaign's journal");
@@ -187,7 +188,7 @@ void TrialJournal::save(const std::string& row_name, bool snapshot, const TrialR
 
 bool TrialJournal::load(const std::string& row_name, int trial, bool snapshot, TrialRun& out) const {
   const std::string file = path(row_name, trial, snapshot);
-  std::ifstream in(file);
+  lz::InFile in(file);
   if (!in) return false;
   std::string line;
   if (!std::getline(in, line) || line != kMagic) return false;
@@ -250,7 +251,7 @@ bool TrialJournal::load(const std::string& row_name, int trial, bool snapshot, T
   if (!r.next("end", f) || !f.empty()) return false;
   if (snapshot) {
     const std::string png = file.substr(0, file.size() - 4) + ".png";
-    if (fs::exists(png)) t.snapshot = cv::imread(png, cv::IMREAD_COLOR);
+    if (fs::exists(png)) t.snapshot = lz::io::readImage(png, cv::IMREAD_COLOR);
   }
   t.resumed = true;
   out = std::move(t);

@@ -1,7 +1,5 @@
 #include "lz/sim/renderer.hpp"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +9,7 @@
 
 #include "lz/core/error.hpp"
 #include "lz/sim/seed.hpp"
+#include "lz/sim/sim_parallel.hpp"
 
 namespace lz::sim {
 
@@ -55,13 +54,13 @@ std::vector<Eigen::Vector3f> rayTable(const cv::Matx33d& K, const cv::Mat& D, cv
   // Fixed-point iterations converge by ~3|k1|r^2 per step; 8 reach ~1e-10 px for mild
   // distortion. COUNT only: an EPS criterion would reproject every point in every iteration.
   const cv::TermCriteria crit(cv::TermCriteria::COUNT, 8, 0.0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, size.height, 16), [&](const tbb::blocked_range<int>& r) {
+  parallelRows(size.height, 16, [&](int r_begin, int r_end) {
     std::vector<cv::Point2d> px, norm;
-    px.reserve(static_cast<size_t>(size.width) * static_cast<size_t>(r.size()));
-    for (int v = r.begin(); v < r.end(); ++v)
+    px.reserve(static_cast<size_t>(size.width) * static_cast<size_t>(r_end - r_begin));
+    for (int v = r_begin; v < r_end; ++v)
       for (int u = 0; u < size.width; ++u) px.emplace_back(u, v);
     cv::undistortPoints(px, norm, K, D, cv::noArray(), cv::noArray(), crit);
-    size_t i = static_cast<size_t>(r.begin()) * static_cast<size_t>(size.width);
+    size_t i = static_cast<size_t>(r_begin) * static_cast<size_t>(size.width);
     for (const cv::Point2d& p : norm) {
       rays[i++] = Eigen::Vector3d(p.x, p.y, 1.0).normalized().cast<float>();
     }
@@ -118,9 +117,9 @@ void StereoRenderer::render(const Pose& T_world_cam0, uint64_t noise_seed, cv::M
                           const std::vector<Eigen::Vector3f>& rays, double focal, cv::Mat& out) {
     out.create(size, CV_8UC1);
     const double inv_f = 1.0 / focal;
-    tbb::parallel_for(tbb::blocked_range<int>(0, size.height, 8), [&](const tbb::blocked_range<int>& r) {
+    parallelRows(size.height, 8, [&](int r_begin, int r_end) {
       Hit hit;
-      for (int v = r.begin(); v < r.end(); ++v) {
+      for (int v = r_begin; v < r_end; ++v) {
         RowRng rng(noise_seed, camera, v);
         uchar* row = out.ptr<uchar>(v);
         const Eigen::Vector3f* ray = rays.data() + static_cast<size_t>(v) * static_cast<size_t>(size.width);
@@ -158,9 +157,9 @@ cv::Mat StereoRenderer::renderDepth(const Pose& T_world_cam0, const cv::Matx33d&
   const Eigen::Matrix3d R_wc = T_world_cam0.R_world_body * toEigen(R_cam0_cam);
   const Eigen::Vector3d o = T_world_cam0.p_world_body;
   const Eigen::Matrix3d Kinv = toEigen(K).inverse();
-  tbb::parallel_for(tbb::blocked_range<int>(0, size.height, 8), [&](const tbb::blocked_range<int>& r) {
+  parallelRows(size.height, 8, [&](int r_begin, int r_end) {
     Hit hit;
-    for (int v = r.begin(); v < r.end(); ++v) {
+    for (int v = r_begin; v < r_end; ++v) {
       float* row = depth.ptr<float>(v);
       for (int u = 0; u < size.width; ++u) {
         Eigen::Vector3d ray = Kinv * Eigen::Vector3d(u, v, 1.0);

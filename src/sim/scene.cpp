@@ -6,11 +6,10 @@
 #include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_invoke.h>
 
 #include "lz/core/error.hpp"
 #include "lz/sim/seed.hpp"
+#include "lz/sim/sim_parallel.hpp"
 
 namespace lz::sim {
 
@@ -371,7 +370,7 @@ HeightField::HeightField(const SceneConfig& cfg) : cfg_(cfg) {
   tex_macro_.allocate(256, 0.1, 256);
   tex_coarse_.allocate(2048, 0.005, 16);
   tex_fine_.allocate(1024, 0.001, 16);
-  tbb::parallel_invoke(
+  parallelInvoke(
       [&] {
         synthTile(256, 4, {1.0, 1.0, 0.8, 0.6, 0.5, 0.4, 0.3}, seed + 1, tex_macro_.data.data());
         tex_macro_.buildMips();
@@ -519,23 +518,25 @@ void HeightField::placeLeaves() {
   leaf_cells_ = static_cast<int>(side);
   leaves_.resize(static_cast<size_t>(leaf_cells_) * static_cast<size_t>(leaf_cells_));
   const uint64_t seed = splitmix64(cfg_.seed ^ 0x1EAFULL);
-  tbb::parallel_for(0, leaf_cells_, [&](int j) {
-    for (int i = 0; i < leaf_cells_; ++i) {
-      const size_t idx = static_cast<size_t>(j) * static_cast<size_t>(leaf_cells_) + static_cast<size_t>(i);
-      const uint64_t h1 = splitmix64(seed + 2 * idx), h2 = splitmix64(seed + 2 * idx + 1);
-      const double a = 0.5 * L * (0.6 + 0.8 * unit16(h1, 0));
-      const double b = a * (0.4 + 0.25 * unit16(h1, 16));
-      const double yaw = 2 * kPi * unit16(h1, 32);
-      Leaf& lf = leaves_[idx];
-      lf.x = static_cast<float>(-leaf_half_ + (i + unit16(h2, 0)) * leaf_cell_m_);
-      lf.y = static_cast<float>(-leaf_half_ + (j + unit16(h2, 16)) * leaf_cell_m_);
-      lf.cos_yaw = static_cast<float>(std::cos(yaw));
-      lf.sin_yaw = static_cast<float>(std::sin(yaw));
-      lf.inv_a = static_cast<float>(1.0 / a);
-      lf.inv_b = static_cast<float>(1.0 / b);
-      lf.a2 = static_cast<float>(a * a * (1.0 + 1e-6));
-      lf.albedo = static_cast<float>(0.45 + 0.4 * unit16(h1, 48));
-      lf.layer = static_cast<float>(unit16(h2, 32) + unit16(h2, 48) / 65536.0);
+  parallelRows(leaf_cells_, 1, [&](int j0, int j1) {
+    for (int j = j0; j < j1; ++j) {
+      for (int i = 0; i < leaf_cells_; ++i) {
+        const size_t idx = static_cast<size_t>(j) * static_cast<size_t>(leaf_cells_) + static_cast<size_t>(i);
+        const uint64_t h1 = splitmix64(seed + 2 * idx), h2 = splitmix64(seed + 2 * idx + 1);
+        const double a = 0.5 * L * (0.6 + 0.8 * unit16(h1, 0));
+        const double b = a * (0.4 + 0.25 * unit16(h1, 16));
+        const double yaw = 2 * kPi * unit16(h1, 32);
+        Leaf& lf = leaves_[idx];
+        lf.x = static_cast<float>(-leaf_half_ + (i + unit16(h2, 0)) * leaf_cell_m_);
+        lf.y = static_cast<float>(-leaf_half_ + (j + unit16(h2, 16)) * leaf_cell_m_);
+        lf.cos_yaw = static_cast<float>(std::cos(yaw));
+        lf.sin_yaw = static_cast<float>(std::sin(yaw));
+        lf.inv_a = static_cast<float>(1.0 / a);
+        lf.inv_b = static_cast<float>(1.0 / b);
+        lf.a2 = static_cast<float>(a * a * (1.0 + 1e-6));
+        lf.albedo = static_cast<float>(0.45 + 0.4 * unit16(h1, 48));
+        lf.layer = static_cast<float>(unit16(h2, 32) + unit16(h2, 48) / 65536.0);
+      }
     }
   });
 }

@@ -1,12 +1,12 @@
 #include "lz/sim/simulator.hpp"
 
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <stdexcept>
 
 #include "lz/core/error.hpp"
 #include "lz/sim/seed.hpp"
+#include "lz/sim/sim_parallel.hpp"
 
 namespace lz::sim {
 
@@ -99,7 +99,9 @@ FrameTruth Simulator::frameTruth(size_t i) const {
 
 std::vector<SimFrame> Simulator::renderAll() const {
   std::vector<SimFrame> frames(frameCount());
-  tbb::parallel_for(size_t{0}, frames.size(), [&](size_t i) { frames[i] = renderFrame(i); });
+  parallelRows(static_cast<int>(frames.size()), 1, [&](int b, int e) {
+    for (int i = b; i < e; ++i) frames[static_cast<size_t>(i)] = renderFrame(static_cast<size_t>(i));
+  });
   return frames;
 }
 

@@ -37,6 +37,7 @@ struct Child {
         ::dup2(o[1], 1);
       }
       ::dup2(e[1], 2);
+      ::closefrom(3);  // nothing of the test's own (ctest's log, its pipes) reaches the child
       for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
       std::vector<std::string> all = {binary("lz-pipeline")};
       all.insert(all.end(), args.begin(), args.end());

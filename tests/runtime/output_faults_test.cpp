@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
+#include <memory>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -209,5 +211,65 @@ TEST(OutputFaults, ALinkThatStopsDrainingStopsNeitherStdoutNorTheLog) {
   EXPECT_GE(stdout_decisions, 70u) << r.err;
   EXPECT_NE(r.err.find("the link does not drain"), std::string::npos) << "the link says it is unhealthy\n" << r.err;
 }
+
+}  // namespace
+
+namespace {
+
+// With each output stalled, a stage stalls too (the match sleeps 300 ms a frame for 1 s, twice the
+// 150 ms deadline): the watchdog's ABORT "deadline" must still come out by its deadline + 5 ms.
+// The decisions are read from stdout and the flight log together (one of them is the stalled one).
+class DeadlinesWithAnOutputStalled : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(DeadlinesWithAnOutputStalled, EveryDeadlineAbortIsOnTime) {
+  const std::string fault = GetParam();
+  lz::test::TempDir tmp("deadline_" + fault.substr(0, fault.find('=')));
+  std::vector<std::string> sets = {fault, "faults.from_s=1", "faults.to_s=2", "faults.stage=match",
+                                   "faults.stage_fault=stall", "faults.stall_ms=300"};
+  std::unique_ptr<NodeAutopilot> ap;
+  if (fault.rfind("faults.serial_stall_ms", 0) == 0) {
+    const std::string missing = lz::test::peerMissing();
+    ASSERT_TRUE(missing.empty()) << missing;
+    ap = std::make_unique<NodeAutopilot>(std::vector<std::string>{"--heartbeat-hz", "10"},
+                                         (tmp.path / "peer.json").string());
+    ASSERT_GT(ap->port(), 0) << "the node-mavlink autopilot did not start";
+    sets.push_back("mavlink.enabled=true");
+    sets.push_back("mavlink.endpoint=udpout:127.0.0.1:" + std::to_string(ap->port()));
+  }
+  const LightRun r = lightRun((tmp.path / "f.jsonl").string(), 50, sets);
+  if (ap) ap->stop();
+  ASSERT_EQ(r.rc, 0) << r.err;
+  std::vector<std::string> out_lines;
+  for (const auto& [text, arrived] : r.out) out_lines.push_back(text);
+  std::vector<LogDecision> all = decisionsOf(out_lines);
+  for (const auto& d : r.log) {
+    const bool seen = std::any_of(all.begin(), all.end(), [&](const LogDecision& e) { return e.seq == d.seq; });
+    if (!seen) all.push_back(d);
+  }
+  std::sort(all.begin(), all.end(), [](const LogDecision& a, const LogDecision& b) { return a.emit_ms < b.emit_ms; });
+  const size_t deadline_aborts = static_cast<size_t>(std::count_if(
+      all.begin(), all.end(), [](const LogDecision& d) { return d.reason.rfind("deadline", 0) == 0; }));
+  EXPECT_GE(deadline_aborts, 2u) << "the stalled match gave no ABORT deadline to check\n" << r.err;
+  expectDeadlinesOnTime(all, 150);
+}
+
+INSTANTIATE_TEST_SUITE_P(OutputFaults, DeadlinesWithAnOutputStalled,
+                         ::testing::Values("faults.stdout_stall_ms=3000", "faults.log_sync_ms=500",
+                                           "faults.log_enospc=true", "faults.serial_stall_ms=3000"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           const std::string s = i.param;
+                           const std::string key = s.substr(7, s.find('=') - 7);  // after "faults."
+                           std::string name;
+                           bool up = true;
+                           for (char c : key) {
+                             if (c == '_') {
+                               up = true;
+                               continue;
+                             }
+                             name += up ? static_cast<char>(std::toupper(static_cast<unsigned char>(c))) : c;
+                             up = false;
+                           }
+                           return name;
+                         });
 
 }  // namespace

@@ -332,13 +332,16 @@ TEST(DecisionOutputs, AFullDiskIsReportedOnceAndTheLogResumes) {
   }
   EXPECT_EQ(full, 1) << "reported once";
   EXPECT_EQ(again, 1);
-  uint64_t gap_total = 0, decisions = 0;
+  uint64_t gap_total = 0, decisions = 0, before_gap = 0, after_gap = 0;
   for (const auto& l : lz::pipeline::readFlightLog(log_path)) {
     const auto j = nlohmann::json::parse(l);
     if (j.value("event", "") == "gap") gap_total += j.at("dropped").get<uint64_t>();
     decisions += j.contains("seq");
+    before_gap += gap_total == 0 && j.contains("seq");
+    after_gap += gap_total > 0 && j.contains("seq");
   }
-  EXPECT_GT(decisions, 20u) << "it resumed";
+  EXPECT_GT(before_gap, 0u) << "lines before the full-disk window";
+  EXPECT_GT(after_gap, 0u) << "it resumed after the full-disk window";
   EXPECT_EQ(decisions + gap_total, 40u);
   fs::remove_all(dir);
 }

@@ -17,6 +17,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <thread>
 #include <utility>
@@ -213,6 +215,45 @@ TEST(PipelineService, WatchdogPingsStopWithinTwoDeadlinesOfAStalledStage) {
   EXPECT_NE(c.err_text.find("systemd: READY"), std::string::npos) << c.err_text;
 }
 
+// Every descriptor the running pipeline holds past 0-2 has O_CLOEXEC, with every output on: the
+// flight log, the input recorder, the overlay and the autopilot link (UDP), read from
+// /proc/<pid>/fdinfo while it runs. Libraries' descriptors (oneTBB, OpenCV, GLib) count too.
+TEST(PipelineOutputs, EveryDescriptorOfARunningPipelineIsCloseOnExec) {
+  lz::test::TempDir tmp("cloexec");
+  std::vector<std::string> args = kLight;
+  args.insert(args.end(), {"--frames", "40", "--flight-log", (tmp.path / "f.jsonl").string(), "--record",
+                           (tmp.path / "rec").string(), "--overlay-dir", tmp.path.string(), "--set",
+                           "mavlink.enabled=true", "--set", "mavlink.endpoint=udpout:127.0.0.1:9"});
+  Child c(args);
+  ASSERT_GT(c.pid, 0);
+  LineReader r(c.out);
+  // Past the first decisions: every output has opened its files.
+  while (r.lines.size() < 10 && r.pump(100)) c.pumpErr();
+  ASSERT_GE(r.lines.size(), 10u) << c.err_text;
+  const std::string proc = "/proc/" + std::to_string(c.pid);
+  size_t checked = 0;
+  std::string leaking;
+  for (const auto& e : std::filesystem::directory_iterator(proc + "/fd")) {
+    const int fd = std::stoi(e.path().filename().string());
+    if (fd <= 2) continue;
+    std::ifstream info(proc + "/fdinfo/" + std::to_string(fd));
+    std::string key, octal;
+    while (info >> key && key != "flags:") {
+    }
+    if (!(info >> octal)) continue;  // closed meanwhile
+    ++checked;
+    std::error_code ec;
+    if ((std::stol(octal, nullptr, 8) & 02000000) == 0) {
+      leaking += " " + std::to_string(fd) + " -> " + std::filesystem::read_symlink(e.path(), ec).string();
+    }
+  }
+  while (r.pump(100)) c.pumpErr();
+  EXPECT_EQ(c.wait(), 0) << c.err_text;
+  std::printf("%zu descriptors past 0-2 checked\n", checked);
+  EXPECT_GE(checked, 4u) << "the flight log, the recorder's files, the link's socket";
+  EXPECT_TRUE(leaking.empty()) << "without O_CLOEXEC:" << leaking;
+}
+
 // --record, then replay: a live simulated run recorded as EuRoC/ASL on the recorder's threads, and
 // the folder replayed in deterministic mode (source.type euroc), decide every recorded frame alike.
 // One frame in flight live, as the replay has: the height a frame's region comes from is then the
@@ -221,7 +262,9 @@ TEST(PipelineRecord, ARecordedFlightReplaysToTheSameDecisions) {
   lz::test::TempDir tmp("record");
   const std::string dir = (tmp.path / "flight").string();
   std::vector<std::string> args = kLight;
-  args.insert(args.end(), {"--frames", "40", "--set", "runtime.max_in_flight=1", "--record", dir});
+  // 5 fps and a 1 s deadline: a slow build (TSan) still decides every frame live, none late.
+  args.insert(args.end(), {"--frames", "40", "--set", "runtime.max_in_flight=1", "--set", "sim.fps=5", "--set",
+                           "runtime.decision_deadline_ms=1000", "--record", dir});
   Child live(args);
   ASSERT_GT(live.pid, 0);
   LineReader a(live.out);

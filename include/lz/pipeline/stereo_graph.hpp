@@ -58,7 +58,7 @@ class StereoGraph {
   ~StereoGraph();
 
   /// Waits until the graph has no task left (call it inside the arena the graph runs in). What its
-  /// bodies wrote is then visible to the caller, also to TSan (lz/core/tsan_handoff.hpp).
+  /// bodies wrote is then visible to the caller.
   void waitForAll();
   /// The entry limiter; frames go in through admission().offer().
   FrameAdmission& admission() { return *admission_; }
