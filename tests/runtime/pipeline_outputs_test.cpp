@@ -165,17 +165,43 @@ TEST(PipelineService, WatchdogPingsStopWithinTwoDeadlinesOfAStalledStage) {
   Child c(args, false, {{"NOTIFY_SOCKET", path}, {"WATCHDOG_USEC", "1000000"}});
   ASSERT_GT(c.pid, 0);
   LineReader r(c.out);
-  std::vector<std::pair<std::string, int64_t>> notes;  // datagram, arrival (steady clock)
+  // Each datagram timed by the kernel as it was queued (SO_TIMESTAMPNS, the realtime clock), on the
+  // steady clock the pipeline's t_ns and latency_ms use: the offset between the two clocks, now.
+  const int on = 1;
+  ASSERT_EQ(::setsockopt(sock, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on), 0);
+  timespec real_now{};
+  ::clock_gettime(CLOCK_REALTIME, &real_now);
+  const int64_t real_minus_steady = real_now.tv_sec * 1000000000LL + real_now.tv_nsec - lz::steadyNowNs();
+  std::vector<std::pair<std::string, int64_t>> notes;  // datagram, queued at (steady clock)
+  const auto drainNotes = [&] {
+    for (;;) {
+      char buf[4096];
+      alignas(cmsghdr) char ctl[CMSG_SPACE(sizeof(timespec))];
+      iovec io{buf, sizeof buf};
+      msghdr m{};
+      m.msg_iov = &io;
+      m.msg_iovlen = 1;
+      m.msg_control = ctl;
+      m.msg_controllen = sizeof ctl;
+      const ssize_t n = ::recvmsg(sock, &m, MSG_DONTWAIT);
+      if (n <= 0) return;
+      int64_t at = lz::steadyNowNs();
+      for (cmsghdr* h = CMSG_FIRSTHDR(&m); h; h = CMSG_NXTHDR(&m, h)) {
+        if (h->cmsg_level == SOL_SOCKET && h->cmsg_type == SCM_TIMESTAMPNS) {
+          timespec ts{};
+          std::memcpy(&ts, CMSG_DATA(h), sizeof ts);
+          at = ts.tv_sec * 1000000000LL + ts.tv_nsec - real_minus_steady;
+        }
+      }
+      notes.emplace_back(std::string(buf, static_cast<size_t>(n)), at);
+    }
+  };
   for (bool open = true; open;) {
     open = r.pump(10);
     c.pumpErr();
-    for (;;) {
-      char buf[4096];
-      const ssize_t n = ::recv(sock, buf, sizeof buf, MSG_DONTWAIT);
-      if (n <= 0) break;
-      notes.emplace_back(std::string(buf, static_cast<size_t>(n)), lz::steadyNowNs());
-    }
+    drainNotes();
   }
+  drainNotes();
   ::close(sock);
   ASSERT_EQ(c.wait(), 0) << c.err_text;
 
@@ -183,7 +209,15 @@ TEST(PipelineService, WatchdogPingsStopWithinTwoDeadlinesOfAStalledStage) {
   ASSERT_FALSE(notes.empty()) << c.err_text;
   ASSERT_FALSE(r.lines.empty());
   EXPECT_EQ(notes.front().first.rfind("READY=1", 0), 0u) << notes.front().first;
-  EXPECT_LT(notes.front().second, r.lines.front().second) << "READY once the graph is built, before deciding";
+  int64_t first_emit_ns = -1;  // the first decision's emit time: its capture plus its latency
+  for (const auto& [text, arrived] : r.lines) {
+    const auto j = nlohmann::json::parse(text);
+    if (!j.contains("latency_ms") || !j.contains("t_ns")) continue;
+    first_emit_ns = j.at("t_ns").get<int64_t>() + static_cast<int64_t>(1e6 * j.at("latency_ms").get<double>());
+    break;
+  }
+  ASSERT_GT(first_emit_ns, 0) << "a decision on stdout";
+  EXPECT_LT(notes.front().second, first_emit_ns) << "READY once the graph is built, before deciding";
   EXPECT_EQ(notes.back().first, "STOPPING=1");
   // The stall: the first deadline ABORT's frame (captured, then stuck in match).
   int64_t stall_ns = -1;
