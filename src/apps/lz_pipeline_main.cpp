@@ -5,7 +5,11 @@
 
 #include "cli_util.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <iostream>
@@ -14,18 +18,51 @@
 
 #include "lz/capture/aravis_camera.hpp"
 #include "lz/core/error.hpp"
+#include "lz/core/time.hpp"
+#include "lz/pipeline/decision_outputs.hpp"
 #include "lz/pipeline/flight_recorder.hpp"
 #include "lz/pipeline/graph_config.hpp"
 #include "lz/pipeline/heap_policy.hpp"
+#include "lz/pipeline/input_recorder.hpp"
+#include "lz/pipeline/log_output.hpp"
 #include "lz/pipeline/opencv_parallel_backend.hpp"
 #include "lz/pipeline/runner.hpp"
+#include "lz/pipeline/service_notifier.hpp"
 
 namespace {
 std::atomic<bool> g_interrupted{false};
 void onSignal(int) { g_interrupted.store(true); }
+
+/// Descriptors 0-2 that the parent closed are opened on /dev/null, so that no file this process
+/// opens later (the flight log) takes their number and receives another output's lines.
+void keepStandardDescriptors() {
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    const int n = ::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY);  // the lowest free number: fd
+    if (n >= 0 && n != fd) {
+      ::dup2(n, fd);
+      ::close(n);
+    }
+  }
+}
+
+/// SIGINT, SIGTERM and SIGHUP end a run cleanly (the summary, the flight log's end line); SIGPIPE is
+/// ignored, so a stdout reader that leaves ends that output alone (EPIPE), not the process.
+void installSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+  struct sigaction ign {};
+  ign.sa_handler = SIG_IGN;
+  sigemptyset(&ign.sa_mask);
+  ::sigaction(SIGPIPE, &ign, nullptr);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  keepStandardDescriptors();
+  installSignals();
   CLI::App app{
       "lz-pipeline: decides LAND / ABORT / UNKNOWN for the ground under a descending drone, from stereo + IMU,\n"
       "through a bounded oneTBB flow graph with a decision deadline. Decisions go to stdout as JSON lines\n"
@@ -41,6 +78,7 @@ int main(int argc, char** argv) {
   bool print_only = false;
   bool list_cameras = false;
   std::string flight_log;
+  std::string record_dir;
   std::vector<std::string> sets;
   app.add_option("--graph,-g", graph_file, "graph file (YAML, see graphs/); default: built-in simulated descent")
       ->check(CLI::ExistingFile);
@@ -49,6 +87,9 @@ int main(int argc, char** argv) {
   app.add_option("--flight-log", flight_log,
                  "append every decision to this JSONL flight log too (flushed per decision, fdatasync per "
                  "outputs.flight_log_fsync_ms; an existing log is rotated to FILE.1)");
+  app.add_option("--record", record_dir,
+                 "record the source's raw images and IMU samples into DIR as EuRoC/ASL (what source.type euroc "
+                 "replays), on threads of their own: frames that do not fit its queue are dropped and counted");
   app.add_option("--threads,-j", threads, "oneTBB arena size (default: runtime.threads)")->check(CLI::PositiveNumber);
   app.add_flag("--deterministic", deterministic,
                "one thread, every frame decided in order, no deadlines (tests and replay)");
@@ -124,11 +165,39 @@ int main(int argc, char** argv) {
                   << "kept as " << recorder->rotatedTo() << std::endl;
       }
     }
-    uint64_t flight_errors = 0;
+    // Every output on a thread of its own: the decision path never waits for stdout, the disk or
+    // stderr (lz/pipeline/decision_outputs.hpp, log_output.hpp).
+    lz::pipeline::LogOutput log_out(STDERR_FILENO);
+    lz::pipeline::DecisionOutputsConfig out_cfg;
+    out_cfg.stdout_fd = STDOUT_FILENO;
+    out_cfg.recorder = recorder.get();
+    out_cfg.deadline_ns = cfg.runtime.deterministic ? 0 : lz::msToNs(cfg.runtime.decision_deadline_ms);
+    out_cfg.lossless = cfg.runtime.deterministic;
+    out_cfg.faults = cfg.faults;
+    out_cfg.log = [&log_out](const std::string& m) { log_out.line("lz: " + m); };
+    lz::pipeline::DecisionOutputs outputs(out_cfg);
     lz::pipeline::PipelineRunner runner(cfg);
-    // Ctrl-C / SIGTERM end a live run cleanly (the summary is still printed).
-    std::signal(SIGINT, onSignal);
-    std::signal(SIGTERM, onSignal);
+    // --record: every frame and IMU sample the source delivers, queued for the recorder's threads.
+    std::unique_ptr<lz::pipeline::InputRecorder> record;
+    if (!record_dir.empty()) {
+      // sensor.yaml's rates only describe the folder; the timestamps are what a replay follows.
+      const bool sim = cfg.source.type == "sim";
+      record = std::make_unique<lz::pipeline::InputRecorder>(record_dir, source->calibration(), sim ? cfg.sim.fps : 30.0,
+                                                             sim ? cfg.sim.imu.rate_hz : 200.0);
+      runner.setInputTap([r = record.get()](const lz::capture::SourceEvent& ev) {
+        if (ev.kind == lz::capture::SourceEvent::Kind::Frame) {
+          r->frame(ev.t_sensor_ns, ev.left, ev.right, ev.truth);
+        } else if (ev.kind == lz::capture::SourceEvent::Kind::Imu) {
+          r->imu(ev.imu);
+        }
+      });
+    }
+    // The onboard service (packaging/lz-pipeline.service): READY once the graph is built, and
+    // watchdog pings only while frames are decided (a deadline ABORT is not one), so systemd
+    // restarts a pipeline whose stages hang. Inactive without NOTIFY_SOCKET.
+    lz::pipeline::ServiceNotifier service(cfg.runtime.deterministic ? 1'000'000'000
+                                                                    : lz::msToNs(cfg.runtime.decision_deadline_ms));
+    runner.setReadyCallback([&] { service.ready("deciding: " + source->describe()); });
     std::atomic<bool> run_done{false};
     std::thread stopper([&] {
       while (!run_done.load()) {
@@ -149,21 +218,20 @@ int main(int argc, char** argv) {
     } join_stopper{run_done, stopper};
     const auto result = runner.run(
         *source,
-        [&](const lz::pipeline::DecisionRecord& r) {
-          const std::string line = lz::pipeline::toJsonLine(r);
-          std::cout << line << '\n';
-          if (!recorder) return;
-          try {
-            recorder->append(line);
-          } catch (const std::exception& e) {  // disk full: the decision stream goes on
-            if (flight_errors++ == 0) std::cerr << "lz: flight log: " << e.what() << std::endl;
-          }
+        [&outputs, &service](const lz::pipeline::DecisionRecord& r) {
+          if (r.seq >= 0 && r.reason.rfind("deadline", 0) != 0) service.decided(r.emit_ns);
+          outputs.write(r);
         },
-        &std::cerr);
-    std::cout.flush();
+        log_out.fn());
+    service.stopping();
+    // The end: the outputs write what they hold (a stalled one at most 2 s), the flight log gets its
+    // end line, then the summary goes to stderr.
+    outputs.close();
+    if (record) record->close();
     if (recorder) recorder->close();
-    std::cerr << result.summary;
-    if (recorder) std::cerr << "flight log: " << recorder->lines() << " lines, " << flight_errors << " write errors\n";
+    log_out.close();
+    std::cerr << result.summary << outputs.summary() << service.summary() << (record ? record->summary() : std::string());
+    if (recorder) std::cerr << "flight log: " << recorder->lines() << " lines\n";
     return 0;
   } catch (const lz::InputError& e) {
     std::cerr << "lz-pipeline: error: " << e.what() << std::endl;

@@ -4,13 +4,15 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <thread>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "lz/core/error.hpp"
 #include "lz/core/time.hpp"
+#include "lz/core/file_io.hpp"
 
 namespace lz::pipeline {
 
@@ -20,7 +22,7 @@ const char* kKey = "outputs.flight_log";
 
 /// The last complete line of a file (reads at most its last 64 KiB).
 std::string lastLine(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
+  lz::InFile f(path, std::ios::binary);
   f.seekg(0, std::ios::end);
   const std::streamoff size = f.tellg();
   const std::streamoff from = size > 65536 ? size - 65536 : 0;
@@ -58,7 +60,13 @@ FlightRecorder::FlightRecorder(const FlightRecorderConfig& cfg) : cfg_(cfg) {
   if (!rotated_to_.empty()) start["previous"] = {{"path", rotated_to_}, {"crashed", previous_crashed_}};
   std::lock_guard<std::mutex> lock(mu_);
   writeLocked(start.dump());
+  syncLocked();
+}
+
+void FlightRecorder::syncLocked() {
   ::fdatasync(fd_);
+  const double extra = extra_sync_ms_.load();
+  if (extra > 0) std::this_thread::sleep_for(std::chrono::microseconds(static_cast<int64_t>(extra * 1000)));
   ++syncs_;
   last_sync_ns_ = steadyNowNs();
 }
@@ -92,19 +100,14 @@ void FlightRecorder::append(const std::string& line) {
   if (fd_ < 0) return;
   writeLocked(line);
   const int64_t now = steadyNowNs();
-  if (static_cast<double>(now - last_sync_ns_) >= cfg_.fsync_interval_ms * 1e6) {
-    ::fdatasync(fd_);
-    ++syncs_;
-    last_sync_ns_ = now;
-  }
+  if (static_cast<double>(now - last_sync_ns_) >= cfg_.fsync_interval_ms * 1e6) syncLocked();
 }
 
 void FlightRecorder::close() {
   std::lock_guard<std::mutex> lock(mu_);
   if (fd_ < 0) return;
   writeLocked(nlohmann::json{{"event", "end"}, {"t_ns", steadyNowNs()}, {"lines", lines_ + 1}}.dump());
-  ::fdatasync(fd_);
-  ++syncs_;
+  syncLocked();
   ::close(fd_);
   fd_ = -1;
 }
@@ -120,7 +123,7 @@ uint64_t FlightRecorder::syncs() const {
 }
 
 std::vector<std::string> readFlightLog(const std::string& path, bool* torn) {
-  std::ifstream f(path, std::ios::binary);
+  lz::InFile f(path, std::ios::binary);
   if (!f) throw InputError(path, "flight log", "a readable file");
   std::vector<std::string> out;
   if (torn) *torn = false;
