@@ -1,4 +1,4 @@
-// The command handshake (issue 10): COMMAND_LONG until COMMAND_ACK, bounded retries.
+// The command handshake: COMMAND_LONG until COMMAND_ACK, bounded retries.
 #include <gtest/gtest.h>
 
 #include "lz/mavlink/command_sender.hpp"

@@ -1,4 +1,4 @@
-// MAVLink v2 framing (issue 10): checksum, encoding and a parser that survives a hostile stream.
+// MAVLink v2 framing: checksum, encoding and a parser that survives a hostile stream.
 #include <gtest/gtest.h>
 
 #include <cstring>

@@ -1,4 +1,4 @@
-// The typed MAVLink messages (issue 10): byte-exact against node-mavlink 2.3.0, an independent
+// The typed MAVLink messages: byte-exact against node-mavlink 2.3.0, an independent
 // implementation, and decode(encode(m)) == m for every message the link uses.
 #include <gtest/gtest.h>
 

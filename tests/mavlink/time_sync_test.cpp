@@ -1,4 +1,4 @@
-// Autopilot clock to local clock from TIMESYNC round trips (issue 10).
+// Autopilot clock to local clock from TIMESYNC round trips.
 #include <gtest/gtest.h>
 
 #include "lz/mavlink/time_sync.hpp"

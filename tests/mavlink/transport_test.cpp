@@ -1,4 +1,4 @@
-// UDP transport on loopback and endpoint strings (issue 10).
+// UDP transport on loopback and endpoint strings.
 #include <gtest/gtest.h>
 
 #include <chrono>

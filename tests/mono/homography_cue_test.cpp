@@ -409,7 +409,7 @@ TEST(HomographyCue, ErrorDoesNotDependOnTheGridStep) {
       e.push_back(s.e);
     }
     std::cout << "[ grid step] e(10, 20, 40) = " << e[0] << ", " << e[1] << ", " << e[2] << "\n";
-    // Issue 4: 10, 20 and 40 px give values within 25% of each other.
+    // 10, 20 and 40 px give values within 25% of each other.
     const double lo = std::min({e[0], e[1], e[2]}), hi = std::max({e[0], e[1], e[2]});
     EXPECT_LT(hi / lo, 1.25);
   }

@@ -1,4 +1,4 @@
-// The autopilot link's parts that need no MAVLink peer (issue 10): the autopilot's attitude in our
+// The autopilot link's parts that need no MAVLink peer: the autopilot's attitude in our
 // frames, the rangefinder altitude hint, and a hostile stream on the live socket.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
-// Acceptance (issue 3, item 2): the disparity band changes no decision on the simulated descents, and
-// a wrong altitude hint falls back to the full range. Issue 7: neither does matching the footprint
+// The disparity band changes no decision on the simulated descents, and
+// a wrong altitude hint falls back to the full range. Neither does matching the footprint
 // region at full resolution and the rest of the image coarse (matcher.region), nor which thread
 // runs the match's loops (runtime.branch_priority).
 #include <gtest/gtest.h>

@@ -121,7 +121,7 @@ std::map<std::string, std::map<std::string, double>> bad4Of(const std::string& c
 }
 
 TEST(LzEvalTable, ElasAtLeastAsAccurateAsSgbmOnTheSimulatedScenesOnAverage) {
-  // Issue 9: the downward scenes at the default rig (1280x720), 2, 3 and 4 m, ELAS's default
+  // The downward scenes at the default rig (1280x720), 2, 3 and 4 m, ELAS's default
   // (LIBELAS's robotics setting) against SGBM.
   std::string out;
   const int rc = runCommand(binary("lz-eval") + " disparity-table --scenes grass,tarmac,steps,stones,box,tables -m sgbm -m elas --format csv", out);

@@ -42,7 +42,7 @@ TEST(LzEval, StereoJsonOnAloe) {
 }
 
 TEST(LzEval, ElasBeatsSgbmOnAloeByAQuarter) {
-  // Issue 9: the paper's table has LIBELAS below SGBM; bad-4 at least 25% lower (relative), with
+  // The paper's table has LIBELAS below SGBM; bad-4 at least 25% lower (relative), with
   // LIBELAS's own Middlebury setting, under the same measurement as SGBM.
   std::string out;
   const int rc = runCommand(binary("lz-eval") + aloeArgs() +

@@ -1,4 +1,4 @@
-// Acceptance for the autopilot link (issue 10) against a real third-party MAVLink implementation:
+// Acceptance for the autopilot link against a real third-party MAVLink implementation:
 // tests/mavlink/node/autopilot.js, built on node-mavlink from the npm registry (installed by
 // scripts/install-deps.sh), plays the autopilot on loopback. It streams HEARTBEAT and 200 Hz
 // HIGHRES_IMU from the simulated descent's IMU, decodes and CRC-checks every message the pipeline

@@ -1,4 +1,4 @@
-// Issue 8: every injected fault gives ABORT or UNKNOWN with a reason naming it, on time, never
+// Every injected fault gives ABORT or UNKNOWN with a reason naming it, on time, never
 // LAND while it lasts; the pipeline recovers by itself (LAND again over the same flat ground) once
 // the window is over, and the monitor counts the fault. Live mode (real arena, deadlines, pacing)
 // on a small rig; the window is 1.0-1.8 s of sensor time in a 3.5 s hover over flat ground.

@@ -1,5 +1,5 @@
 // All matchers on real data with ground truth: Middlebury Aloe from opencv-doc (already rectified,
-// 1282x1110, truth at full scale up to ~211 px, 0 = unknown). 128 disparities as in issue 3: truth
+// 1282x1110, truth at full scale up to ~211 px, 0 = unknown). 128 disparities: truth
 // beyond the search range simply counts as bad, as do invalid outputs and the left band.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// ELAS, part by part (issue 9): descriptors, support points, triangulation, the prior, the matcher.
+// ELAS, part by part: descriptors, support points, triangulation, the prior, the matcher.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,5 @@
 #pragma once
-// MAVLink v2 framing (issue 10, first part): the X.25 checksum with each message's CRC_EXTRA,
+// MAVLink v2 framing: the X.25 checksum with each message's CRC_EXTRA,
 // frame encoding with v2's trailing-zero payload truncation, and a streaming parser that counts and
 // skips garbage, bad checksums and unknown message ids. Table-driven: the messages the pipeline
 // reads or sends (CRC_EXTRA and lengths as in the official common.xml, cross-checked against

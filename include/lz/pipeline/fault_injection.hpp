@@ -1,5 +1,5 @@
 #pragma once
-// Fault injection (issue 8): one stage throws or stalls, or the IMU stream or the frame pairs go
+// Fault injection: one stage throws or stalls, or the IMU stream or the frame pairs go
 // bad, inside a window of sensor time. From the graph file's `faults:` section or --set, so that
 // tests and users can check that every fault gives ABORT or UNKNOWN with a reason naming it, on
 // time, and that the pipeline recovers by itself once the window is over.

@@ -1,5 +1,5 @@
 #pragma once
-// The comparison point for the graph (issue 7): the same algorithm objects in one plain loop, the
+// The comparison point for the graph: the same algorithm objects in one plain loop, the
 // way a user would glue them with OpenCV: per frame rectify -> match -> cloud (attitude from the
 // Madgwick filter fed in the same loop) -> grid -> footprint -> homography -> fuse, one after the
 // other on the calling thread (OpenCV's own parallel loops still run inside, as in a user's loop).

@@ -1,5 +1,5 @@
 #pragma once
-// Matching on a region of interest (issue 7): the footprint region of the rectified left image, plus
+// Matching on a region of interest: the footprint region of the rectified left image, plus
 // a margin, at full resolution; the whole image at 1/coarse_scale resolution for the wider grid.
 // The footprint decides the landing, so its points keep the full resolution (or, with max_box_px,
 // a fixed ground sampling once its box is wide); the cells around it only colour the overlay and
