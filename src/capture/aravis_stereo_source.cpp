@@ -158,6 +158,17 @@ bool AravisStereoSource::next(SourceEvent& ev) {
     if (stop_.load()) return false;
     if (max_frames_ > 0 && delivered_ >= max_frames_) return false;
     if (resync_.exchange(false)) pairer_.reset();
+    if (on_demand_ && !awaiting_) {
+      // A new request. What came before its trigger answers an earlier one (the twin of a trigger
+      // fired again when the first one's frame was only late): never this request's frame.
+      for (int i = 0; i < 2; ++i) {
+        CameraImage img;
+        if (cams_[i]->take(img)) stale_.fetch_add(1);
+      }
+      triggerBoth();
+      awaiting_ = true;
+      trig_ns_ = steadyNowNs();
+    }
     for (int i = 0; i < 2; ++i) {
       CameraImage img;
       if (cams_[i]->take(img)) pairer_.add(i, std::move(img));
@@ -181,8 +192,8 @@ bool AravisStereoSource::next(SourceEvent& ev) {
     }
     const int64_t now = steadyNowNs();
     if (on_demand_) {
-      // One trigger per frame; fire again if the pair did not come (a lost trigger or packet).
-      if (!awaiting_ || now - trig_ns_ > timeout) {
+      // Fire again if the pair did not come (a lost trigger or packet).
+      if (now - trig_ns_ > timeout) {
         triggerBoth();
         awaiting_ = true;
         trig_ns_ = now;
@@ -213,6 +224,7 @@ StereoCaptureStats AravisStereoSource::stats() const {
   st.faults = faults_.load();
   st.triggers = triggers_.load();
   st.trigger_errors = trigger_errors_.load();
+  st.stale = stale_.load();
   return st;
 }
 
@@ -224,8 +236,8 @@ std::string AravisStereoSource::statsLine() const {
         n, c.completed, c.failed, c.warmup_failed, c.underruns, c.resent_packets, c.missing_packets, c.mailbox_drops,
         c.bad_images, c.connects, c.losses);
   };
-  return fmt::format("capture: paired {} unpaired {} faults {} | {} | {}", st.paired, st.unpaired, st.faults,
-                     cam("left", st.left), cam("right", st.right));
+  return fmt::format("capture: paired {} unpaired {} stale {} faults {} | {} | {}", st.paired, st.unpaired, st.stale,
+                     st.faults, cam("left", st.left), cam("right", st.right));
 }
 
 std::string AravisStereoSource::describe() const {

@@ -148,9 +148,10 @@ TEST(GvspSimulator, SimulatorImagesThroughGvspGiveTheSameDecisions) {
   // trigger again. Any later failure is a real loss.
   EXPECT_LE(st.left.failed, 1u);
   EXPECT_LE(st.right.failed, 1u);
-  // On demand: one pair per trigger round, every converted image either paired or counted unpaired.
+  // On demand: one pair per request, every converted image paired, counted unpaired, or dropped as
+  // stale (it came before its request's trigger: the twin of a trigger fired again).
   EXPECT_EQ(st.paired, kFrames);
-  EXPECT_EQ(st.left.converted + st.right.converted, 2 * st.paired + st.unpaired);
+  EXPECT_EQ(st.left.converted + st.right.converted, 2 * st.paired + st.unpaired + st.stale);
   ASSERT_EQ(got.decisions.size(), ref.decisions.size());
   size_t land = 0;
   for (size_t i = 0; i < ref.decisions.size(); ++i) {

@@ -14,11 +14,10 @@ namespace {
 using lz::pipeline::TrialMode;
 using lz::pipeline::TrialOutcome;
 
-// The suite's smoke version: 3 seeds a surface, 10 where the test compares two counts (leaves). The
-// campaign of record, 10 live descents a surface from 6 m with the built-in graph, is
-// `lz-eval trials` (perf/trials/).
+// The suite's smoke version: 3 seeds a surface (on leaves fused lands 10 of 10 and the monocular
+// cue 0 of 10, so 3 still tell them apart). The campaign of record, 10 live descents a surface from
+// 6 m with the built-in graph, is `lz-eval trials` (perf/trials/).
 constexpr int kSmokeSeeds = 3;
-constexpr int kLeavesSeeds = 10;  // leaves: fused against the monocular cue, and against the paper's 67%
 
 /// One descent per seed through the fused graph; each is judged three ways from the same decisions:
 /// fused, and each cue alone (the records carry what each cue alone would have decided).
@@ -37,9 +36,9 @@ std::string describe(const TrialOutcome& o) {
   return std::string(lz::toString(o.stop_decision)) + " at " + std::to_string(o.stop_altitude_m).substr(0, 4) + " m: " + o.stop_reason;
 }
 
-Trials trials(const std::string& scene, const std::vector<std::string>& extra = {}, int seeds = kSmokeSeeds) {
+Trials trials(const std::string& scene, const std::vector<std::string>& extra = {}) {
   Trials out;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  for (int seed = 1; seed <= kSmokeSeeds; ++seed) {
     // The default ZED-like rig (1280x720; at half resolution grass blades alias and stereo cannot
     // vouch for it), 8 fps, a 2 m -> 1 m descent at 0.5 m/s with a short hover: the downwash
     // region, in 27 frames (the suite must stay short; grass renders at ~0.7 s a pair on one core).
@@ -63,7 +62,7 @@ Trials trials(const std::string& scene, const std::vector<std::string>& extra = 
                 describe(out.fused.back()).c_str(), describe(out.stereo.back()).c_str(), describe(out.mono.back()).c_str());
   }
   std::printf("[trial] %s: landed fused %d, stereo alone %d, mono alone %d of %d\n", scene.c_str(), landed(out.fused),
-              landed(out.stereo), landed(out.mono), seeds);
+              landed(out.stereo), landed(out.mono), kSmokeSeeds);
   return out;
 }
 
@@ -81,7 +80,7 @@ TEST(Trials, FallenLeavesFusionBeatsTheMonocularCue) {
   // Leaves are safe ground (truth) that the downwash blows away: the paper's monocular cue stopped
   // on them (67% success over its 3 trials). Fused, the motion over ground stereo vouches for is held
   // until it clears (UNKNOWN, hold), then the footprint's own error lets it land.
-  const auto t = trials("leaves", {}, kLeavesSeeds);
+  const auto t = trials("leaves");
   for (const auto& o : t.fused) {
     EXPECT_EQ(o.truth_safe_at_stop, 1);
     if (!o.landed) {
@@ -90,8 +89,8 @@ TEST(Trials, FallenLeavesFusionBeatsTheMonocularCue) {
   }
   const int fused = landed(t.fused), mono = landed(t.mono);
   std::printf("[trial] leaves: fused landed %d of %d (%.0f%%), the monocular cue alone %d (%.0f%%; the paper's: 67%%)\n",
-              fused, kLeavesSeeds, 100.0 * fused / kLeavesSeeds, mono, 100.0 * mono / kLeavesSeeds);
-  EXPECT_GT(fused * 3, kLeavesSeeds * 2) << "fusion must do better than the paper's 67%";
+              fused, kSmokeSeeds, 100.0 * fused / kSmokeSeeds, mono, 100.0 * mono / kSmokeSeeds);
+  EXPECT_GT(fused * 3, kSmokeSeeds * 2) << "fusion must do better than the paper's 67%";
   EXPECT_GT(fused, mono) << "and better than the monocular cue alone on the same descents";
   for (const auto& o : t.fused) {
     if (o.landed) {

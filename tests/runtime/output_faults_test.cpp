@@ -175,6 +175,9 @@ TEST(OutputFaults, AFullDiskLosesLogLinesNotDecisions) {
   size_t stdout_decisions = 0;
   for (const auto& [text, arrived] : r.out) stdout_decisions += nlohmann::json::parse(text).value("seq", int64_t{-1}) >= 0;
   EXPECT_EQ(stdout_decisions, 60u) << "every decision on stdout through the full disk\n" << r.err;
+  std::vector<std::string> out_lines;
+  for (const auto& [text, arrived] : r.out) out_lines.push_back(text);
+  expectDeadlinesOnTime(decisionsOf(out_lines), 150);  // from stdout: the log lost the window's lines
   size_t reports = 0;
   for (size_t at = r.err.find("No space left on device"); at != std::string::npos;
        at = r.err.find("No space left on device", at + 1)) {

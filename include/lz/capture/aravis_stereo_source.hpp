@@ -27,6 +27,7 @@ struct StereoCaptureStats {
   uint64_t faults = 0;        ///< Kind::Fault events (no pair for timeout_ms)
   uint64_t triggers = 0;      ///< software trigger rounds fired
   uint64_t trigger_errors = 0;
+  uint64_t stale = 0;         ///< on demand: images that came before their request's trigger, dropped
 };
 
 class AravisStereoSource : public Source {
@@ -66,7 +67,7 @@ class AravisStereoSource : public Source {
   std::condition_variable wake_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> resync_{false};
-  std::atomic<uint64_t> paired_{0}, unpaired_{0}, faults_{0}, triggers_{0}, trigger_errors_{0};
+  std::atomic<uint64_t> paired_{0}, unpaired_{0}, faults_{0}, triggers_{0}, trigger_errors_{0}, stale_{0};
   size_t delivered_ = 0;
   int64_t last_pair_ns_ = 0;
   int64_t grace_until_ns_ = 0;
