@@ -14,9 +14,9 @@ namespace {
 using lz::pipeline::TrialMode;
 using lz::pipeline::TrialOutcome;
 
-// The suite's smoke version: 3 seeds a surface (on leaves fused lands 10 of 10 and the monocular
-// cue 0 of 10, so 3 still tell them apart). The campaign of record, 10 live descents a surface from
-// 6 m with the built-in graph, is `lz-eval trials` (perf/trials/).
+// The suite's smoke version: 3 seeds a surface (on leaves the fused and the monocular outcomes are
+// far enough apart for 3 to tell them apart; perf/README.md). The campaign of record, 10 live
+// descents a surface from 6 m with the built-in graph, is `lz-eval trials` (perf/trials/).
 constexpr int kSmokeSeeds = 3;
 
 /// One descent per seed through the fused graph; each is judged three ways from the same decisions:
